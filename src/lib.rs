@@ -1,0 +1,22 @@
+//! meniscus: incompressible SPH with surface tension from an RBF-reconstructed interface.
+//!
+//! The method is Andersson et al., "Modeling surface tension in SPH by interface reconstruction
+//! using radial basis functions"; the solver is the projection method of Cummins & Rudman (1999).
+//! Everything is generic over the spatial dimension `D`.
+
+//pub mod case;
+pub mod kernel;
+pub mod layout;
+pub mod neighbors;
+//pub mod output;
+pub mod particles;
+pub mod projection;
+//pub mod shifting;
+//pub mod solver;
+pub mod sph;
+pub mod surface_tension;
+
+/// A small fixed-size vector of `D` components.
+pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;
+/// A `D x D` matrix.
+pub type Matrix<const D: usize> = nalgebra::SMatrix<f64, D, D>;

@@ -1,0 +1,397 @@
+//! Neighbour search: a uniform cell grid (cell size = kernel support), optionally periodic, and
+//! per-step neighbour lists in compressed-row form with the kernel evaluated once per pair.
+
+use crate::Vector;
+use crate::kernel::Kernel;
+use rayon::prelude::*;
+
+/// The region particles live in.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Domain<const D: usize> {
+    /// Unbounded space; the grid covers the particles' bounding box.
+    Free,
+    /// A box `[min, max)` wrapped in every direction.
+    Periodic { min: Vector<D>, max: Vector<D> },
+}
+
+impl<const D: usize> Domain<D> {
+    /// The minimum-image form of a separation `d = x_i - x_j`.
+    #[inline]
+    pub fn wrap_delta(&self, mut d: Vector<D>) -> Vector<D> {
+        if let Domain::Periodic { min, max } = self {
+            for a in 0..D {
+                let l = max[a] - min[a];
+                d[a] -= l * (d[a] / l).round();
+            }
+        }
+        d
+    }
+
+    /// A position mapped back into the box.
+    #[inline]
+    pub fn wrap_position(&self, mut x: Vector<D>) -> Vector<D> {
+        if let Domain::Periodic { min, max } = self {
+            for a in 0..D {
+                let l = max[a] - min[a];
+                x[a] = min[a] + (x[a] - min[a]).rem_euclid(l);
+                if x[a] >= max[a] {
+                    x[a] = min[a];
+                }
+            }
+        }
+        x
+    }
+}
+
+/// A uniform grid of cells holding particle indices, sorted by cell.
+#[derive(Clone, Debug)]
+pub struct CellGrid<const D: usize> {
+    origin: Vector<D>,
+    cell_size: f64,
+    dims: [usize; D],
+    /// `cell_start[c]..cell_start[c+1]` indexes `order` for the particles in cell `c`.
+    cell_start: Vec<u32>,
+    order: Vec<u32>,
+    periodic: Option<Domain<D>>,
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// Grid over `positions` in free space with the given cell size.
+    pub fn new(positions: &[Vector<D>], cell_size: f64) -> Self {
+        Self::with_domain(positions, cell_size, &Domain::Free)
+    }
+
+    /// Grid over `positions` in `domain`. In a periodic box the cells tile the box exactly
+    /// (at least `cell_size` wide, at least three per direction).
+    pub fn with_domain(positions: &[Vector<D>], cell_size: f64, domain: &Domain<D>) -> Self {
+        assert!(cell_size > 0.0, "cell size must be positive");
+        let (origin, dims, cell, periodic) = match domain {
+            Domain::Free => {
+                let mut lo = Vector::<D>::repeat(f64::INFINITY);
+                let mut hi = Vector::<D>::repeat(f64::NEG_INFINITY);
+                for x in positions {
+                    lo = lo.inf(x);
+                    hi = hi.sup(x);
+                }
+                if positions.is_empty() {
+                    lo = Vector::<D>::zeros();
+                    hi = lo;
+                }
+                let mut dims = [1usize; D];
+                for a in 0..D {
+                    dims[a] = (((hi[a] - lo[a]) / cell_size).floor() as usize + 1).max(1);
+                }
+                (lo, dims, cell_size, None)
+            }
+            Domain::Periodic { min, max } => {
+                let mut dims = [1usize; D];
+                let mut cell = f64::INFINITY;
+                for a in 0..D {
+                    let l = max[a] - min[a];
+                    dims[a] = ((l / cell_size).floor() as usize).max(1);
+                    cell = cell.min(l / dims[a] as f64);
+                }
+                (*min, dims, cell, Some(domain.clone()))
+            }
+        };
+        let mut grid = Self {
+            origin,
+            cell_size: cell,
+            dims,
+            cell_start: Vec::new(),
+            order: Vec::new(),
+            periodic,
+        };
+        let n_cells: usize = dims.iter().product();
+        let cells: Vec<u32> = positions.iter().map(|x| grid.cell_of(x) as u32).collect();
+        let mut count = vec![0u32; n_cells + 1];
+        for &c in &cells {
+            count[c as usize + 1] += 1;
+        }
+        for c in 0..n_cells {
+            count[c + 1] += count[c];
+        }
+        let mut fill = count.clone();
+        let mut order = vec![0u32; positions.len()];
+        for (i, &c) in cells.iter().enumerate() {
+            order[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
+        grid.cell_start = count;
+        grid.order = order;
+        grid
+    }
+
+    #[inline]
+    fn cell_coords(&self, x: &Vector<D>) -> [usize; D] {
+        let mut c = [0usize; D];
+        for a in 0..D {
+            let k = ((x[a] - self.origin[a]) / self.cell_size).floor();
+            c[a] = if self.periodic.is_some() {
+                (k as i64).rem_euclid(self.dims[a] as i64) as usize
+            } else {
+                (k.max(0.0) as usize).min(self.dims[a] - 1)
+            };
+        }
+        c
+    }
+
+    #[inline]
+    fn linear(&self, c: &[usize; D]) -> usize {
+        let mut idx = 0;
+        for a in (0..D).rev() {
+            idx = idx * self.dims[a] + c[a];
+        }
+        idx
+    }
+
+    #[inline]
+    fn cell_of(&self, x: &Vector<D>) -> usize {
+        self.linear(&self.cell_coords(x))
+    }
+
+    /// Particle indices in cell order: a permutation that puts neighbours close in memory.
+    pub fn cell_order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// Calls `f(j, x - x_j, |x - x_j|)` for every particle `j` with `|x - x_j| < radius`
+    /// (`radius` must not exceed the cell size). Separations are minimum-image in a periodic box.
+    pub fn for_each_near(
+        &self,
+        positions: &[Vector<D>],
+        x: &Vector<D>,
+        radius: f64,
+        mut f: impl FnMut(usize, Vector<D>, f64),
+    ) {
+        debug_assert!(radius <= self.cell_size * (1.0 + 1e-12));
+        let center = self.cell_coords(x);
+        let r2 = radius * radius;
+        // Offsets -1..=1 per axis; in a periodic grid with fewer than 3 cells an axis would visit a
+        // cell twice, so duplicates are skipped by visiting distinct cells only.
+        let mut visited: [usize; 27] = [usize::MAX; 27];
+        let mut n_visited = 0;
+        let n_offsets = 3usize.pow(D as u32);
+        for o in 0..n_offsets {
+            let mut c = [0usize; D];
+            let mut rem = o;
+            let mut inside = true;
+            for a in 0..D {
+                let off = (rem % 3) as i64 - 1;
+                rem /= 3;
+                let k = center[a] as i64 + off;
+                let dim = self.dims[a] as i64;
+                if self.periodic.is_some() {
+                    c[a] = k.rem_euclid(dim) as usize;
+                } else if k < 0 || k >= dim {
+                    inside = false;
+                    break;
+                } else {
+                    c[a] = k as usize;
+                }
+            }
+            if !inside {
+                continue;
+            }
+            let lin = self.linear(&c);
+            if visited[..n_visited].contains(&lin) {
+                continue;
+            }
+            visited[n_visited] = lin;
+            n_visited += 1;
+            let (s, e) = (self.cell_start[lin] as usize, self.cell_start[lin + 1] as usize);
+            for &j in &self.order[s..e] {
+                let j = j as usize;
+                let mut d = x - positions[j];
+                if let Some(dom) = &self.periodic {
+                    d = dom.wrap_delta(d);
+                }
+                let d2 = d.norm_squared();
+                if d2 < r2 {
+                    f(j, d, d2.sqrt());
+                }
+            }
+        }
+    }
+}
+
+/// One neighbour `j` of particle `i`, with the kernel evaluated for the pair.
+#[derive(Clone, Copy, Debug)]
+pub struct Pair<const D: usize> {
+    /// Index of the neighbour.
+    pub j: usize,
+    /// `x_i - x_j` (minimum image).
+    pub rij: Vector<D>,
+    /// `|x_i - x_j|`.
+    pub r: f64,
+    /// `W(r)`.
+    pub w: f64,
+    /// `grad_i W(|x_i - x_j|)`.
+    pub grad_w: Vector<D>,
+}
+
+/// Neighbour lists of all particles (self excluded) in compressed-row form.
+#[derive(Clone, Debug, Default)]
+pub struct NeighborList<const D: usize> {
+    offsets: Vec<usize>,
+    pairs: Vec<Pair<D>>,
+}
+
+impl<const D: usize> NeighborList<D> {
+    /// All pairs closer than the kernel support, with `W` and `grad W` evaluated.
+    pub fn build(positions: &[Vector<D>], kernel: &impl Kernel, domain: &Domain<D>) -> Self {
+        let support = kernel.support();
+        let grid = CellGrid::with_domain(positions, support, domain);
+        let per_particle: Vec<Vec<Pair<D>>> = positions
+            .par_iter()
+            .enumerate()
+            .map(|(i, xi)| {
+                let mut v = Vec::with_capacity(64);
+                grid.for_each_near(positions, xi, support, |j, rij, r| {
+                    if j != i {
+                        v.push(Pair {
+                            j,
+                            rij,
+                            r,
+                            w: kernel.w(r),
+                            grad_w: kernel.grad_w(&rij, r),
+                        });
+                    }
+                });
+                v
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(positions.len() + 1);
+        offsets.push(0);
+        for v in &per_particle {
+            offsets.push(offsets.last().unwrap() + v.len());
+        }
+        let mut pairs = Vec::with_capacity(*offsets.last().unwrap());
+        for v in per_particle {
+            pairs.extend(v);
+        }
+        Self { offsets, pairs }
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// True when the list holds no particle.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The neighbours of particle `i`.
+    #[inline]
+    pub fn of(&self, i: usize) -> &[Pair<D>] {
+        &self.pairs[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    /// Total number of (directed) pairs.
+    pub fn n_pairs(&self) -> usize {
+        self.pairs.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::QuinticSpline;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn brute<const D: usize>(
+        x: &[Vector<D>],
+        radius: f64,
+        domain: &Domain<D>,
+    ) -> Vec<Vec<(usize, f64)>> {
+        (0..x.len())
+            .map(|i| {
+                let mut v: Vec<(usize, f64)> = (0..x.len())
+                    .filter(|&j| j != i)
+                    .map(|j| (j, domain.wrap_delta(x[i] - x[j]).norm()))
+                    .filter(|&(_, r)| r < radius)
+                    .collect();
+                v.sort_by_key(|p| p.0);
+                v
+            })
+            .collect()
+    }
+
+    fn check<const D: usize>(seed: u64, n: usize, domain: Domain<D>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let (lo, hi) = match &domain {
+            Domain::Free => (Vector::<D>::repeat(-1.0), Vector::<D>::repeat(2.0)),
+            Domain::Periodic { min, max } => (*min, *max),
+        };
+        let x: Vec<Vector<D>> = (0..n)
+            .map(|_| Vector::<D>::from_fn(|a, _| rng.random_range(lo[a]..hi[a])))
+            .collect();
+        let kernel = QuinticSpline::new(0.12, D);
+        let nl = NeighborList::build(&x, &kernel, &domain);
+        let expect = brute(&x, kernel.support(), &domain);
+        let mut total = 0;
+        for i in 0..n {
+            let mut got: Vec<(usize, f64)> = nl.of(i).iter().map(|p| (p.j, p.r)).collect();
+            got.sort_by_key(|p| p.0);
+            assert_eq!(got.len(), expect[i].len(), "particle {i}: neighbour count");
+            for (g, e) in got.iter().zip(&expect[i]) {
+                assert_eq!(g.0, e.0);
+                assert!((g.1 - e.1).abs() < 1e-12);
+            }
+            for p in nl.of(i) {
+                let d = domain.wrap_delta(x[i] - x[p.j]);
+                assert!((p.rij - d).norm() < 1e-12);
+            }
+            total += got.len();
+        }
+        assert!(total > n, "the test set should have neighbours");
+    }
+
+    #[test]
+    fn free_pairs_match_brute_force_2d_3d() {
+        check::<2>(1, 800, Domain::Free);
+        check::<3>(2, 1500, Domain::Free);
+    }
+
+    #[test]
+    fn periodic_pairs_match_brute_force_2d_3d() {
+        check::<2>(
+            3,
+            800,
+            Domain::Periodic {
+                min: Vector::<2>::new(-0.5, 0.0),
+                max: Vector::<2>::new(0.7, 1.1),
+            },
+        );
+        check::<3>(
+            4,
+            1500,
+            Domain::Periodic {
+                min: Vector::<3>::zeros(),
+                max: Vector::<3>::new(1.0, 0.9, 1.2),
+            },
+        );
+        // A box only a little wider than two supports per side exercises the small-grid path.
+        check::<2>(
+            5,
+            100,
+            Domain::Periodic {
+                min: Vector::<2>::zeros(),
+                max: Vector::<2>::new(0.75, 0.8),
+            },
+        );
+    }
+
+    #[test]
+    fn wrap_position_maps_into_box() {
+        let d = Domain::Periodic {
+            min: Vector::<2>::new(0.0, -1.0),
+            max: Vector::<2>::new(1.0, 1.0),
+        };
+        let x = d.wrap_position(Vector::<2>::new(1.25, -3.5));
+        assert!((x - Vector::<2>::new(0.25, 0.5)).norm() < 1e-12);
+    }
+}
