@@ -1,1 +1,47 @@
-fn main(){}
+//! One full projection step of a free 2D drop (no surface tension), at 10k and 40k particles.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use meniscus::case;
+
+fn drop_case(particles: usize) -> meniscus::case::Case<2> {
+    let radius = 4.8e-3;
+    let spacing = radius * (std::f64::consts::PI / particles as f64).sqrt();
+    let text = format!(
+        r#"
+dimension = 2
+[fluid]
+density = 1000.0
+viscosity = 0.1
+[particles]
+spacing = {spacing:e}
+shape = {{ kind = "circle", center = [0.0, 0.0], radius = {radius:e} }}
+[initial_velocity]
+kind = "oscillation"
+u0 = 0.6
+r0 = 1.6e-3
+[time]
+end = 1.0
+"#
+    );
+    case::parse(&text).unwrap().validate::<2>("bench").unwrap()
+}
+
+fn step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("step_2d_free_drop");
+    group.sample_size(10);
+    for n in [10_000, 40_000] {
+        let case = drop_case(n);
+        let mut sim = case.build();
+        // A few steps first, so that the pressure solve is warm-started as in a run.
+        for _ in 0..3 {
+            sim.step().unwrap();
+        }
+        let label = format!("{}", sim.particles.len());
+        group.throughput(criterion::Throughput::Elements(sim.particles.len() as u64));
+        group.bench_function(label, |b| b.iter(|| sim.step().unwrap()));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, step);
+criterion_main!(benches);

@@ -4,15 +4,16 @@
 //! using radial basis functions"; the solver is the projection method of Cummins & Rudman (1999).
 //! Everything is generic over the spatial dimension `D`.
 
-//pub mod case;
+pub mod case;
 pub mod kernel;
 pub mod layout;
 pub mod neighbors;
-//pub mod output;
+pub mod output;
 pub mod particles;
 pub mod projection;
-//pub mod shifting;
-//pub mod solver;
+pub mod run;
+pub mod shifting;
+pub mod solver;
 pub mod sph;
 pub mod surface_tension;
 

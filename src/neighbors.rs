@@ -15,13 +15,19 @@ pub enum Domain<const D: usize> {
 }
 
 impl<const D: usize> Domain<D> {
-    /// The minimum-image form of a separation `d = x_i - x_j`.
+    /// The minimum-image form of a separation `d = x_i - x_j` of two points inside the box.
     #[inline]
     pub fn wrap_delta(&self, mut d: Vector<D>) -> Vector<D> {
         if let Domain::Periodic { min, max } = self {
+            // Both points lie in the box, so one shift by the box length is enough (and much
+            // cheaper than `round`, which this hot path would otherwise call for every pair).
             for a in 0..D {
                 let l = max[a] - min[a];
-                d[a] -= l * (d[a] / l).round();
+                if d[a] > 0.5 * l {
+                    d[a] -= l;
+                } else if d[a] < -0.5 * l {
+                    d[a] += l;
+                }
             }
         }
         d
@@ -199,7 +205,10 @@ impl<const D: usize> CellGrid<D> {
             }
             visited[n_visited] = lin;
             n_visited += 1;
-            let (s, e) = (self.cell_start[lin] as usize, self.cell_start[lin + 1] as usize);
+            let (s, e) = (
+                self.cell_start[lin] as usize,
+                self.cell_start[lin + 1] as usize,
+            );
             for &j in &self.order[s..e] {
                 let j = j as usize;
                 let mut d = x - positions[j];

@@ -259,7 +259,10 @@ mod tests {
         let fs = detect_free_surface(&position_divergence(&nl, dx * dx), 1.5);
         for (xi, f) in x.iter().zip(&fs) {
             let outer = xi.x.abs().max(xi.y.abs()) > 0.5 - dx;
-            assert_eq!(*f, outer, "particle at {xi:?}: flag {f}, outer layer {outer}");
+            assert_eq!(
+                *f, outer,
+                "particle at {xi:?}: flag {f}, outer layer {outer}"
+            );
         }
     }
 

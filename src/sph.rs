@@ -25,11 +25,7 @@ pub fn position_divergence<const D: usize>(nl: &NeighborList<D>, volume: f64) ->
 }
 
 /// Velocity divergence `div v_i = sum_j V (v_j - v_i) . grad W_ij`.
-pub fn divergence<const D: usize>(
-    nl: &NeighborList<D>,
-    v: &[Vector<D>],
-    volume: f64,
-) -> Vec<f64> {
+pub fn divergence<const D: usize>(nl: &NeighborList<D>, v: &[Vector<D>], volume: f64) -> Vec<f64> {
     (0..nl.len())
         .into_par_iter()
         .map(|i| {
@@ -116,6 +112,25 @@ pub fn gradient_difference<const D: usize>(
         .collect()
 }
 
+/// Velocity gradient `(grad v)_i = sum_j V (v_j - v_i) (x) grad W_ij`, as the matrix
+/// `G[a][b] = d v_a / d x_b`, so that `G dr` is the change of `v` over a displacement `dr`.
+pub fn velocity_gradient<const D: usize>(
+    nl: &NeighborList<D>,
+    v: &[Vector<D>],
+    volume: f64,
+) -> Vec<crate::Matrix<D>> {
+    (0..nl.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut g = crate::Matrix::<D>::zeros();
+            for p in nl.of(i) {
+                g += (v[p.j] - v[i]) * p.grad_w.transpose();
+            }
+            g * volume
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -152,7 +167,10 @@ mod tests {
         let k = QuinticSpline::new(dx, 2);
         let nl = NeighborList::build(&x, &k, &dom);
         let kw = 2.0 * std::f64::consts::PI;
-        let v: Vec<Vector<2>> = x.iter().map(|p| Vector::<2>::new((kw * p.y).sin(), 0.0)).collect();
+        let v: Vec<Vector<2>> = x
+            .iter()
+            .map(|p| Vector::<2>::new((kw * p.y).sin(), 0.0))
+            .collect();
         let a = viscous_acceleration(&nl, &v, 1.0, dx * dx, 1.0, 0.01 * dx * dx);
         let mut err: f64 = 0.0;
         for (ai, vi) in a.iter().zip(&v) {

@@ -1,0 +1,810 @@
+//! The TOML case file: its schema (serde), its validation into a typed [`Case`], and the
+//! simulation it builds.
+//!
+//! Every error is one line naming the field and the allowed range; unknown keys are rejected.
+
+use crate::Vector;
+use crate::kernel::{AnyKernel, KernelKind};
+use crate::layout::Shape;
+use crate::neighbors::Domain;
+use crate::particles::Particles;
+use crate::projection::default_surface_threshold;
+use crate::shifting::ShiftingParams;
+use crate::solver::{Simulation, SolverParams, TimeStepping};
+use crate::surface_tension::{NoSurfaceTension, SurfaceTension};
+use serde::Deserialize;
+use std::path::Path;
+
+/// A bad case file: one line that says where and what.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("{0}")]
+pub struct CaseError(pub String);
+
+fn err<T>(msg: impl Into<String>) -> Result<T, CaseError> {
+    Err(CaseError(msg.into()))
+}
+
+/// The case file as written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    /// Spatial dimension, 2 or 3.
+    pub dimension: usize,
+    /// A name for reports (default: the file name).
+    pub name: Option<String>,
+    /// Gravity vector (default zero).
+    pub gravity: Option<Vec<f64>>,
+    pub fluid: FluidSpec,
+    pub particles: ParticlesSpec,
+    #[serde(default)]
+    pub initial_velocity: VelocitySpec,
+    #[serde(default)]
+    pub domain: DomainSpec,
+    #[serde(default)]
+    pub surface_tension: SurfaceTensionSpec,
+    pub time: TimeSpec,
+    #[serde(default)]
+    pub numerics: NumericsSpec,
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// `[fluid]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidSpec {
+    /// Density `rho`, kg/m^3.
+    pub density: f64,
+    /// Dynamic viscosity `mu`, Pa s.
+    pub viscosity: f64,
+    /// Surface-tension coefficient `sigma`, N/m.
+    #[serde(default)]
+    pub surface_tension: f64,
+}
+
+/// `[particles]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticlesSpec {
+    /// Lattice spacing `dx`, m.
+    pub spacing: f64,
+    /// `h / dx`.
+    #[serde(default = "one")]
+    pub h_ratio: f64,
+    /// The region filled with particles.
+    pub shape: ShapeSpec,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// `particles.shape`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    Rectangle {
+        center: Vec<f64>,
+        size: Vec<f64>,
+    },
+    Circle {
+        center: Vec<f64>,
+        radius: f64,
+    },
+    Ellipse {
+        center: Vec<f64>,
+        semi_axes: Vec<f64>,
+    },
+}
+
+/// `[initial_velocity]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum VelocitySpec {
+    /// At rest.
+    #[default]
+    Zero,
+    /// The same velocity everywhere.
+    Uniform { value: Vec<f64> },
+    /// `u = -U cos(kx) sin(ky)`, `v = U sin(kx) cos(ky)`, `k = 2 pi / L` of the periodic box (2D).
+    TaylorGreen { amplitude: f64 },
+    /// The divergence-free drop-oscillation field (DESIGN.md; Morris 2000) about the shape's centre:
+    /// `u = U0 (x/r0)(1 - y^2/(r0 r)) e^(-r/r0)`, `v = -U0 (y/r0)(1 - x^2/(r0 r)) e^(-r/r0)` (2D).
+    Oscillation { u0: f64, r0: f64 },
+}
+
+/// `[domain]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DomainSpec {
+    #[default]
+    Free,
+    Periodic {
+        min: Vec<f64>,
+        max: Vec<f64>,
+    },
+}
+
+/// `[surface_tension]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceTensionSpec {
+    /// Which model.
+    #[serde(default)]
+    pub model: ModelSpec,
+}
+
+/// `surface_tension.model`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelSpec {
+    #[default]
+    None,
+}
+
+/// `[time]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// End time, s.
+    pub end: f64,
+    /// CFL coefficient.
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// Viscous-limit coefficient.
+    #[serde(default = "default_viscous")]
+    pub viscous: f64,
+    /// Capillary-limit coefficient.
+    #[serde(default = "default_capillary")]
+    pub capillary: f64,
+    /// A fixed step instead of the limits.
+    pub fixed_dt: Option<f64>,
+    /// Upper bound on the step (default: end / 100).
+    pub max_dt: Option<f64>,
+}
+
+fn default_cfl() -> f64 {
+    0.25
+}
+fn default_viscous() -> f64 {
+    0.125
+}
+fn default_capillary() -> f64 {
+    0.25
+}
+
+/// `[numerics]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NumericsSpec {
+    #[serde(default)]
+    pub kernel: KernelKind,
+    #[serde(default = "default_tolerance")]
+    pub poisson_tolerance: f64,
+    #[serde(default = "default_max_iterations")]
+    pub poisson_max_iterations: usize,
+    /// Free surface where `div r` is below this (default 1.5 in 2D, 2.4 in 3D).
+    pub free_surface_threshold: Option<f64>,
+    /// Detect a free surface (default: yes, unless the particles fill a periodic box).
+    pub free_surface: Option<bool>,
+    #[serde(default = "default_zeta")]
+    pub zeta: f64,
+    /// Particle shifting: `true`, `false`, or a table of [`ShiftingParams`].
+    #[serde(default)]
+    pub shifting: ShiftingSpec,
+    /// Speed at which a run is stopped as unstable (default: 100 times the case's velocity scale).
+    pub max_speed: Option<f64>,
+    #[serde(default = "default_sort_every")]
+    pub sort_every: usize,
+}
+
+fn default_tolerance() -> f64 {
+    1e-8
+}
+fn default_max_iterations() -> usize {
+    2000
+}
+fn default_zeta() -> f64 {
+    0.1
+}
+fn default_sort_every() -> usize {
+    20
+}
+
+impl Default for NumericsSpec {
+    fn default() -> Self {
+        Self {
+            kernel: KernelKind::default(),
+            poisson_tolerance: default_tolerance(),
+            poisson_max_iterations: default_max_iterations(),
+            free_surface_threshold: None,
+            free_surface: None,
+            zeta: default_zeta(),
+            shifting: ShiftingSpec::default(),
+            max_speed: None,
+            sort_every: default_sort_every(),
+        }
+    }
+}
+
+/// `numerics.shifting`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum ShiftingSpec {
+    Enabled(bool),
+    Params(ShiftingParams),
+}
+
+impl Default for ShiftingSpec {
+    fn default() -> Self {
+        Self::Enabled(false)
+    }
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Simulated time between frames (default: end / 20).
+    pub every: Option<f64>,
+    /// Write `.vtu` frames and the `.pvd` series.
+    #[serde(default = "yes")]
+    pub vtk: bool,
+    /// Fields in the frames (default: all of [`FIELDS`]).
+    pub fields: Option<Vec<String>>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            every: None,
+            vtk: true,
+            fields: None,
+        }
+    }
+}
+
+/// The per-particle fields a frame can hold.
+pub const FIELDS: [&str; 8] = [
+    "velocity",
+    "pressure",
+    "density",
+    "free_surface",
+    "curvature",
+    "normal",
+    "surface_accel",
+    "id",
+];
+
+/// A validated case in `D` dimensions.
+#[derive(Clone, Debug)]
+pub struct Case<const D: usize> {
+    pub name: String,
+    pub density: f64,
+    pub viscosity: f64,
+    pub sigma: f64,
+    pub spacing: f64,
+    pub h_ratio: f64,
+    pub shape: Shape<D>,
+    pub velocity: VelocitySpec,
+    pub domain: Domain<D>,
+    pub gravity: Vector<D>,
+    pub model: ModelSpec,
+    pub end_time: f64,
+    pub time_stepping: TimeStepping,
+    pub kernel: KernelKind,
+    pub poisson_tolerance: f64,
+    pub poisson_max_iterations: usize,
+    pub free_surface_threshold: Option<f64>,
+    pub zeta: f64,
+    pub shifting: Option<ShiftingParams>,
+    pub max_speed: Option<f64>,
+    pub sort_every: usize,
+    pub output_every: f64,
+    pub vtk: bool,
+    pub fields: Vec<String>,
+}
+
+/// Reads and parses a case file; the dimension is read from it.
+pub fn read(path: &Path) -> Result<CaseFile, CaseError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CaseError(format!("{}: cannot read: {e}", path.display())))?;
+    parse(&text).map_err(|e| CaseError(format!("{}: {}", path.display(), e.0)))
+}
+
+/// Parses case-file text. A TOML or schema error becomes one line with its line number and table.
+pub fn parse(text: &str) -> Result<CaseFile, CaseError> {
+    toml::from_str(text).map_err(|e: toml::de::Error| {
+        let msg = e.message().replace('\n', " ");
+        match e.span() {
+            Some(span) => {
+                let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+                let table = text
+                    .lines()
+                    .take(line)
+                    .filter_map(|l| {
+                        let t = l.trim();
+                        (t.starts_with('[') && t.ends_with(']')).then(|| t.to_string())
+                    })
+                    .last();
+                match table {
+                    Some(t) => CaseError(format!("line {line} (in {t}): {msg}")),
+                    None => CaseError(format!("line {line}: {msg}")),
+                }
+            }
+            None => CaseError(msg),
+        }
+    })
+}
+
+fn positive(field: &str, v: f64) -> Result<f64, CaseError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        err(format!("{field} = {v}: must be a finite number > 0"))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<f64, CaseError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        err(format!("{field} = {v}: must be a finite number >= 0"))
+    }
+}
+
+fn in_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<f64, CaseError> {
+    if v.is_finite() && v > lo && v <= hi {
+        Ok(v)
+    } else {
+        err(format!("{field} = {v}: must be in ({lo}, {hi}]"))
+    }
+}
+
+fn vector<const D: usize>(field: &str, v: &[f64]) -> Result<Vector<D>, CaseError> {
+    if v.len() != D {
+        return err(format!(
+            "{field} has {} components: a {D}D case needs {D}",
+            v.len()
+        ));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return err(format!("{field} has a non-finite component {x}"));
+    }
+    Ok(Vector::<D>::from_column_slice(v))
+}
+
+fn positive_vector<const D: usize>(field: &str, v: &[f64]) -> Result<Vector<D>, CaseError> {
+    let out = vector::<D>(field, v)?;
+    if out.iter().any(|&x| x <= 0.0) {
+        return err(format!("{field} = {v:?}: every component must be > 0"));
+    }
+    Ok(out)
+}
+
+/// The largest particle count a case may ask for.
+pub const MAX_PARTICLES: usize = 20_000_000;
+
+impl CaseFile {
+    /// Checks every field and builds the typed case. `D` must equal `self.dimension`.
+    pub fn validate<const D: usize>(&self, default_name: &str) -> Result<Case<D>, CaseError> {
+        if self.dimension != D {
+            return err(format!("dimension = {}: must be 2 or 3", self.dimension));
+        }
+        let f = &self.fluid;
+        let density = positive("fluid.density", f.density)?;
+        let viscosity = non_negative("fluid.viscosity", f.viscosity)?;
+        let sigma = non_negative("fluid.surface_tension", f.surface_tension)?;
+        let spacing = positive("particles.spacing", self.particles.spacing)?;
+        let h_ratio = in_range("particles.h_ratio", self.particles.h_ratio, 0.5, 4.0)?;
+        let shape = match &self.particles.shape {
+            ShapeSpec::Rectangle { center, size } => Shape::Rectangle {
+                center: vector("particles.shape.center", center)?,
+                size: positive_vector("particles.shape.size", size)?,
+            },
+            ShapeSpec::Circle { center, radius } => Shape::Circle {
+                center: vector("particles.shape.center", center)?,
+                radius: positive("particles.shape.radius", *radius)?,
+            },
+            ShapeSpec::Ellipse { center, semi_axes } => Shape::Ellipse {
+                center: vector("particles.shape.center", center)?,
+                semi_axes: positive_vector("particles.shape.semi_axes", semi_axes)?,
+            },
+        };
+        let half: Vector<D> = shape.half_extent();
+        let smallest = 2.0 * half.iter().cloned().fold(f64::INFINITY, f64::min);
+        if smallest < 4.0 * spacing {
+            return err(format!(
+                "particles.spacing = {spacing}: the shape is only {smallest:e} across; it needs at least 4 spacings"
+            ));
+        }
+        let estimate: f64 = half.iter().map(|h| 2.0 * h / spacing + 2.0).product();
+        if estimate > MAX_PARTICLES as f64 {
+            return err(format!(
+                "particles.spacing = {spacing}: the shape would hold about {estimate:.2e} particles; at most {MAX_PARTICLES:e}"
+            ));
+        }
+        let domain = match &self.domain {
+            DomainSpec::Free => Domain::Free,
+            DomainSpec::Periodic { min, max } => {
+                let min = vector::<D>("domain.min", min)?;
+                let max = vector::<D>("domain.max", max)?;
+                for a in 0..D {
+                    let l = max[a] - min[a];
+                    if l <= 0.0 {
+                        return err(format!(
+                            "domain.max[{a}] = {} must exceed domain.min[{a}] = {}",
+                            max[a], min[a]
+                        ));
+                    }
+                    let cells = l / spacing;
+                    if (cells - cells.round()).abs() > 1e-6 * cells {
+                        return err(format!(
+                            "domain: box length {l} along axis {a} is not a whole number of particles.spacing = {spacing}"
+                        ));
+                    }
+                    let c = shape.center()[a];
+                    if c - half[a] < min[a] - 1e-9 * l || c + half[a] > max[a] + 1e-9 * l {
+                        return err(format!(
+                            "particles.shape does not fit the periodic box along axis {a}: [{}, {}] outside [{}, {}]",
+                            c - half[a],
+                            c + half[a],
+                            min[a],
+                            max[a]
+                        ));
+                    }
+                    if l < 2.0 * 3.0 * h_ratio * spacing {
+                        return err(format!(
+                            "domain: box length {l} along axis {a} is shorter than two kernel supports"
+                        ));
+                    }
+                }
+                Domain::Periodic { min, max }
+            }
+        };
+        match &self.initial_velocity {
+            VelocitySpec::Zero => {}
+            VelocitySpec::Uniform { value } => {
+                vector::<D>("initial_velocity.value", value)?;
+            }
+            VelocitySpec::TaylorGreen { amplitude } => {
+                if D != 2 {
+                    return err("initial_velocity.kind = \"taylor_green\": only for dimension = 2");
+                }
+                if !amplitude.is_finite() {
+                    return err("initial_velocity.amplitude must be finite");
+                }
+                match &domain {
+                    Domain::Periodic { min, max } => {
+                        let l = max - min;
+                        if (l[0] - l[1]).abs() > 1e-9 * l[0] {
+                            return err(
+                                "initial_velocity.kind = \"taylor_green\": the periodic box must be square",
+                            );
+                        }
+                    }
+                    Domain::Free => {
+                        return err(
+                            "initial_velocity.kind = \"taylor_green\": needs domain.kind = \"periodic\"",
+                        );
+                    }
+                }
+            }
+            VelocitySpec::Oscillation { u0, r0 } => {
+                if D != 2 {
+                    return err("initial_velocity.kind = \"oscillation\": only for dimension = 2");
+                }
+                if !u0.is_finite() {
+                    return err(format!("initial_velocity.u0 = {u0}: must be finite"));
+                }
+                positive("initial_velocity.r0", *r0)?;
+            }
+        }
+        let gravity = match &self.gravity {
+            Some(g) => vector::<D>("gravity", g)?,
+            None => Vector::<D>::zeros(),
+        };
+        let t = &self.time;
+        let end_time = positive("time.end", t.end)?;
+        let fixed = match t.fixed_dt {
+            Some(dt) => Some(in_range("time.fixed_dt", dt, 0.0, end_time)?),
+            None => None,
+        };
+        let max = match t.max_dt {
+            Some(dt) => in_range("time.max_dt", dt, 0.0, end_time)?,
+            None => end_time / 100.0,
+        };
+        let time_stepping = TimeStepping {
+            cfl: in_range("time.cfl", t.cfl, 0.0, 1.0)?,
+            viscous: in_range("time.viscous", t.viscous, 0.0, 1.0)?,
+            capillary: in_range("time.capillary", t.capillary, 0.0, 2.0)?,
+            fixed,
+            max,
+        };
+        let n = &self.numerics;
+        let poisson_tolerance =
+            in_range("numerics.poisson_tolerance", n.poisson_tolerance, 0.0, 0.1)?;
+        if n.poisson_max_iterations == 0 {
+            return err("numerics.poisson_max_iterations = 0: must be >= 1");
+        }
+        let threshold = match n.free_surface_threshold {
+            Some(v) => in_range("numerics.free_surface_threshold", v, 0.0, D as f64)?,
+            None => default_surface_threshold(D),
+        };
+        let fills_box = match (&domain, &shape) {
+            (Domain::Periodic { min, max }, Shape::Rectangle { size, .. }) => {
+                (0..D).all(|a| (size[a] - (max[a] - min[a])).abs() < 0.5 * spacing)
+            }
+            _ => false,
+        };
+        let free_surface_threshold = n.free_surface.unwrap_or(!fills_box).then_some(threshold);
+        let zeta = in_range("numerics.zeta", n.zeta, 0.0, 1.0)?;
+        let shifting = match &n.shifting {
+            ShiftingSpec::Enabled(false) => None,
+            ShiftingSpec::Enabled(true) => Some(ShiftingParams::default()),
+            ShiftingSpec::Params(p) => {
+                in_range("numerics.shifting.coefficient", p.coefficient, 0.0, 100.0)?;
+                in_range("numerics.shifting.max_shift", p.max_shift, 0.0, 0.5)?;
+                Some(*p)
+            }
+        };
+        let max_speed = match n.max_speed {
+            Some(v) => Some(positive("numerics.max_speed", v)?),
+            None => None,
+        };
+        let o = &self.output;
+        let output_every = match o.every {
+            Some(e) => positive("output.every", e)?,
+            None => end_time / 20.0,
+        };
+        let fields = match &o.fields {
+            Some(list) => {
+                for fld in list {
+                    if !FIELDS.contains(&fld.as_str()) {
+                        return err(format!(
+                            "output.fields: unknown field \"{fld}\"; known: {}",
+                            FIELDS.join(", ")
+                        ));
+                    }
+                }
+                list.clone()
+            }
+            None => FIELDS.iter().map(|s| s.to_string()).collect(),
+        };
+        Ok(Case {
+            name: self
+                .name
+                .clone()
+                .unwrap_or_else(|| default_name.to_string()),
+            density,
+            viscosity,
+            sigma,
+            spacing,
+            h_ratio,
+            shape,
+            velocity: self.initial_velocity.clone(),
+            domain,
+            gravity,
+            model: self.surface_tension.model,
+            end_time,
+            time_stepping,
+            kernel: n.kernel,
+            poisson_tolerance,
+            poisson_max_iterations: n.poisson_max_iterations,
+            free_surface_threshold,
+            zeta,
+            shifting,
+            max_speed,
+            sort_every: n.sort_every,
+            output_every,
+            vtk: o.vtk,
+            fields,
+        })
+    }
+}
+
+impl<const D: usize> Case<D> {
+    /// Smoothing length `h`.
+    pub fn h(&self) -> f64 {
+        self.h_ratio * self.spacing
+    }
+
+    /// The initial velocity at `x`.
+    pub fn initial_velocity(&self, x: &Vector<D>) -> Vector<D> {
+        match &self.velocity {
+            VelocitySpec::Zero => Vector::<D>::zeros(),
+            VelocitySpec::Uniform { value } => Vector::<D>::from_column_slice(value),
+            VelocitySpec::TaylorGreen { amplitude } => {
+                let (min, l) = match &self.domain {
+                    Domain::Periodic { min, max } => (*min, max[0] - min[0]),
+                    Domain::Free => unreachable!("validated"),
+                };
+                let k = 2.0 * std::f64::consts::PI / l;
+                let (px, py) = (k * (x[0] - min[0]), k * (x[1] - min[1]));
+                let mut v = Vector::<D>::zeros();
+                v[0] = -amplitude * px.cos() * py.sin();
+                v[1] = amplitude * px.sin() * py.cos();
+                v
+            }
+            VelocitySpec::Oscillation { u0, r0 } => {
+                let d = x - self.shape.center();
+                let (dx, dy) = (d[0], d[1]);
+                let r = dx.hypot(dy);
+                let mut v = Vector::<D>::zeros();
+                if r > 0.0 {
+                    let e = (-r / r0).exp();
+                    v[0] = u0 * (dx / r0) * (1.0 - dy * dy / (r0 * r)) * e;
+                    v[1] = -u0 * (dy / r0) * (1.0 - dx * dx / (r0 * r)) * e;
+                }
+                v
+            }
+        }
+    }
+
+    /// The velocity scale of the case: the largest of the initial speed, the gravity speed
+    /// `sqrt(g L)` and the capillary speed `sqrt(sigma / (rho L))` over the shape's size `L`.
+    pub fn velocity_scale(&self, particles: &Particles<D>) -> f64 {
+        let l = 2.0 * self.shape.half_extent().max();
+        particles
+            .max_speed()
+            .max((self.gravity.norm() * l).sqrt())
+            .max((self.sigma / (self.density * l)).sqrt())
+    }
+
+    /// The surface-tension model of the case.
+    pub fn surface_tension_model(&self) -> Box<dyn SurfaceTension<D>> {
+        match self.model {
+            ModelSpec::None => Box::new(NoSurfaceTension),
+        }
+    }
+
+    /// The initial particles.
+    pub fn particles(&self) -> Particles<D> {
+        let pos = self.shape.lattice(self.spacing);
+        let vel = pos.iter().map(|x| self.initial_velocity(x)).collect();
+        Particles::new(pos, vel, self.density, self.spacing)
+    }
+
+    /// The simulation at `t = 0`.
+    pub fn build(&self) -> Simulation<D> {
+        let particles = self.particles();
+        let scale = self.velocity_scale(&particles);
+        let max_speed = self.max_speed.unwrap_or(if scale > 0.0 {
+            100.0 * scale
+        } else {
+            f64::INFINITY
+        });
+        let kernel = AnyKernel::new(self.kernel, self.h(), D);
+        let mut sim = Simulation {
+            particles,
+            kernel,
+            domain: self.domain.clone(),
+            params: SolverParams {
+                spacing: self.spacing,
+                viscosity: self.viscosity,
+                gravity: self.gravity,
+                time_stepping: self.time_stepping,
+                poisson_tolerance: self.poisson_tolerance,
+                poisson_max_iterations: self.poisson_max_iterations,
+                free_surface_threshold: self.free_surface_threshold,
+                zeta: self.zeta,
+                shifting: self.shifting,
+                max_speed,
+                sort_every: self.sort_every,
+            },
+            surface_tension: self.surface_tension_model(),
+            time: 0.0,
+            step_count: 0,
+        };
+        sim.update_density();
+        sim
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"
+dimension = 2
+[fluid]
+density = 1000.0
+viscosity = 0.1
+[particles]
+spacing = 0.1
+shape = { kind = "circle", center = [0.0, 0.0], radius = 1.0 }
+[time]
+end = 1.0
+"#;
+
+    fn check_err(text: &str, expect: &str) {
+        let e = parse(text)
+            .and_then(|c| c.validate::<2>("t").map(|_| ()))
+            .unwrap_err();
+        assert!(
+            e.0.contains(expect),
+            "error `{}` should mention `{expect}`",
+            e.0
+        );
+        assert!(!e.0.contains('\n'), "error should be one line: {}", e.0);
+    }
+
+    #[test]
+    fn a_good_case_validates() {
+        let c = parse(GOOD).unwrap().validate::<2>("t").unwrap();
+        assert_eq!(c.name, "t");
+        assert!((c.output_every - 0.05).abs() < 1e-15);
+        assert!(c.particles().len() > 300);
+    }
+
+    #[test]
+    fn unknown_keys_and_missing_fields_are_named() {
+        check_err(
+            &GOOD.replace("viscosity = 0.1", "viscosity = 0.1\nvicosity = 2"),
+            "vicosity",
+        );
+        check_err(&GOOD.replace("spacing = 0.1\n", ""), "spacing");
+        check_err(&GOOD.replace("circle", "hexagon"), "hexagon");
+        check_err(
+            &GOOD.replace("radius = 1.0", "radius = 1.0, width = 3"),
+            "width",
+        );
+    }
+
+    #[test]
+    fn out_of_range_values_are_named_with_their_range() {
+        check_err(
+            &GOOD.replace("viscosity = 0.1", "viscosity = -0.1"),
+            "fluid.viscosity",
+        );
+        check_err(
+            &GOOD.replace("spacing = 0.1", "spacing = -0.1"),
+            "particles.spacing",
+        );
+        check_err(&GOOD.replace("end = 1.0", "end = 0.0"), "time.end");
+        check_err(
+            &GOOD.replace("center = [0.0, 0.0]", "center = [0.0]"),
+            "particles.shape.center",
+        );
+        check_err(
+            &GOOD.replace("spacing = 0.1", "spacing = 0.6"),
+            "at least 4 spacings",
+        );
+        check_err(&GOOD.replace("spacing = 0.1", "spacing = 1e-6"), "at most");
+        check_err(
+            &GOOD.replace("end = 1.0", "end = 1.0\ncfl = 3.0"),
+            "time.cfl",
+        );
+        check_err(&GOOD.replace("dimension = 2", "dimension = 3"), "dimension");
+    }
+
+    #[test]
+    fn a_shape_outside_the_periodic_box_is_refused() {
+        let text = format!(
+            "{GOOD}\n[domain]\nkind = \"periodic\"\nmin = [-1.0, -1.0]\nmax = [0.5, 1.0]\n"
+        );
+        check_err(&text, "does not fit");
+        let text = format!(
+            "{GOOD}\n[domain]\nkind = \"periodic\"\nmin = [-1.0, -1.0]\nmax = [1.05, 1.0]\n"
+        );
+        check_err(&text, "whole number");
+    }
+
+    #[test]
+    fn the_oscillation_field_is_divergence_free() {
+        let mut text = GOOD.to_string();
+        text.push_str("[initial_velocity]\nkind = \"oscillation\"\nu0 = 1.0\nr0 = 0.3\n");
+        let c = parse(&text).unwrap().validate::<2>("t").unwrap();
+        let e = 1e-6;
+        for &(x, y) in &[(0.3, 0.2), (-0.5, 0.1), (0.7, -0.6)] {
+            let v = |x: f64, y: f64| c.initial_velocity(&Vector::<2>::new(x, y));
+            let div =
+                (v(x + e, y)[0] - v(x - e, y)[0] + v(x, y + e)[1] - v(x, y - e)[1]) / (2.0 * e);
+            assert!(div.abs() < 1e-6, "div = {div} at ({x}, {y})");
+        }
+    }
+}

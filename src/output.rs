@@ -1,0 +1,220 @@
+//! Output files: VTK `.vtu` frames with a `.pvd` series (ParaView), and CSV time series.
+
+use crate::Vector;
+use crate::particles::Particles;
+use std::fmt::Write as _;
+use std::fs;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+/// Writes one frame of particles as a VTK unstructured grid of vertices (ASCII, so that it is
+/// readable and diffable; ParaView reads it directly). Only the listed `fields` are written.
+pub fn write_vtu<const D: usize>(
+    path: &Path,
+    p: &Particles<D>,
+    fields: &[String],
+) -> io::Result<()> {
+    let n = p.len();
+    let mut s = String::with_capacity(n * 200);
+    let has = |f: &str| fields.iter().any(|x| x == f);
+    s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
+    let _ = writeln!(s, "<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">");
+    s.push_str(
+        "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+    );
+    for x in &p.pos {
+        push_vec3(&mut s, x);
+    }
+    s.push_str("</DataArray>\n</Points>\n<PointData>\n");
+    let vector = |s: &mut String, name: &str, v: &[Vector<D>]| {
+        let _ = writeln!(
+            s,
+            "<DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"3\" format=\"ascii\">"
+        );
+        for x in v {
+            push_vec3(s, x);
+        }
+        s.push_str("</DataArray>\n");
+    };
+    let scalar = |s: &mut String, name: &str, ty: &str, v: &mut dyn Iterator<Item = String>| {
+        let _ = writeln!(
+            s,
+            "<DataArray type=\"{ty}\" Name=\"{name}\" format=\"ascii\">"
+        );
+        for x in v {
+            s.push_str(&x);
+            s.push('\n');
+        }
+        s.push_str("</DataArray>\n");
+    };
+    if has("velocity") {
+        vector(&mut s, "velocity", &p.vel);
+    }
+    if has("pressure") {
+        scalar(
+            &mut s,
+            "pressure",
+            "Float64",
+            &mut p.pressure.iter().map(|v| format!("{v:e}")),
+        );
+    }
+    if has("density") {
+        scalar(
+            &mut s,
+            "density",
+            "Float64",
+            &mut p.density.iter().map(|v| format!("{v:e}")),
+        );
+    }
+    if has("free_surface") {
+        scalar(
+            &mut s,
+            "free_surface",
+            "UInt8",
+            &mut p.free_surface.iter().map(|&b| (b as u8).to_string()),
+        );
+    }
+    if has("curvature") {
+        scalar(
+            &mut s,
+            "curvature",
+            "Float64",
+            &mut p.curvature.iter().map(|v| format!("{v:e}")),
+        );
+    }
+    if has("normal") {
+        vector(&mut s, "normal", &p.normal);
+    }
+    if has("surface_accel") {
+        vector(&mut s, "surface_accel", &p.surface_accel);
+    }
+    if has("id") {
+        scalar(
+            &mut s,
+            "id",
+            "UInt32",
+            &mut p.id.iter().map(|v| v.to_string()),
+        );
+    }
+    s.push_str("</PointData>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+    for i in 0..n {
+        let _ = writeln!(s, "{i}");
+    }
+    s.push_str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+    for i in 0..n {
+        let _ = writeln!(s, "{}", i + 1);
+    }
+    s.push_str("</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+    for _ in 0..n {
+        s.push_str("1\n");
+    }
+    s.push_str("</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    write_atomically(path, s.as_bytes())
+}
+
+fn push_vec3<const D: usize>(s: &mut String, x: &Vector<D>) {
+    for a in 0..3 {
+        let v = if a < D { x[a] } else { 0.0 };
+        let _ = write!(s, "{v:e}");
+        s.push(if a == 2 { '\n' } else { ' ' });
+    }
+}
+
+/// Writes to a temporary file and renames it, so that a reader never sees half a file and a
+/// crash never leaves one.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let tmp = path.with_extension("tmp");
+    {
+        let mut f = fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+    }
+    fs::rename(&tmp, path)
+}
+
+/// A `.pvd` collection of frames, rewritten after every frame so that it is always valid.
+#[derive(Debug)]
+pub struct FrameSeries {
+    dir: PathBuf,
+    name: String,
+    frames: Vec<(f64, String)>,
+}
+
+impl FrameSeries {
+    /// A series `dir/name.pvd` of frames `dir/name_NNNNN.vtu`.
+    pub fn new(dir: &Path, name: &str) -> Self {
+        Self {
+            dir: dir.to_path_buf(),
+            name: name.to_string(),
+            frames: Vec::new(),
+        }
+    }
+
+    /// Writes the frame at time `t` and updates the series file.
+    pub fn write<const D: usize>(
+        &mut self,
+        t: f64,
+        p: &Particles<D>,
+        fields: &[String],
+    ) -> io::Result<()> {
+        let file = format!("{}_{:05}.vtu", self.name, self.frames.len());
+        write_vtu(&self.dir.join(&file), p, fields)?;
+        self.frames.push((t, file));
+        let mut s = String::from(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n",
+        );
+        for (t, f) in &self.frames {
+            let _ = writeln!(s, "<DataSet timestep=\"{t:e}\" part=\"0\" file=\"{f}\"/>");
+        }
+        s.push_str("</Collection>\n</VTKFile>\n");
+        write_atomically(&self.pvd_path(), s.as_bytes())
+    }
+
+    /// Path of the `.pvd` file.
+    pub fn pvd_path(&self) -> PathBuf {
+        self.dir.join(format!("{}.pvd", self.name))
+    }
+
+    /// Number of frames written.
+    pub fn len(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// True when no frame has been written.
+    pub fn is_empty(&self) -> bool {
+        self.frames.is_empty()
+    }
+}
+
+/// A CSV file written row by row and flushed, so that a run that stops keeps its rows.
+pub struct CsvWriter {
+    out: io::BufWriter<fs::File>,
+}
+
+impl CsvWriter {
+    /// Creates `path` with the given header.
+    pub fn create(path: &Path, header: &[&str]) -> io::Result<Self> {
+        let mut out = io::BufWriter::new(fs::File::create(path)?);
+        writeln!(out, "{}", header.join(","))?;
+        Ok(Self { out })
+    }
+
+    /// Appends a row of numbers.
+    pub fn row(&mut self, values: &[f64]) -> io::Result<()> {
+        let line: Vec<String> = values.iter().map(|v| format!("{v:e}")).collect();
+        writeln!(self.out, "{}", line.join(","))
+    }
+
+    /// Flushes to disk.
+    pub fn flush(&mut self) -> io::Result<()> {
+        self.out.flush()
+    }
+}
+
+/// Writes a table of rows under a header.
+pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<f64>]) -> io::Result<()> {
+    let mut w = CsvWriter::create(path, header)?;
+    for r in rows {
+        w.row(r)?;
+    }
+    w.flush()
+}

@@ -1,0 +1,190 @@
+//! Running a case: the time loop with frames, diagnostics and a progress bar.
+
+use crate::case::Case;
+use crate::output::{CsvWriter, FrameSeries};
+use crate::solver::{SimError, Simulation, StepInfo};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How to run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Where frames and diagnostics go (created if missing).
+    pub out_dir: PathBuf,
+    /// No progress bar.
+    pub quiet: bool,
+    /// Write `.vtu` frames (the case's `output.vtk` must also allow it).
+    pub frames: bool,
+}
+
+/// What a finished run did.
+#[derive(Clone, Debug)]
+pub struct RunSummary {
+    /// Steps taken.
+    pub steps: usize,
+    /// Simulated time reached.
+    pub time: f64,
+    /// Wall-clock seconds.
+    pub wall_seconds: f64,
+    /// Frames written.
+    pub frames: usize,
+    /// The diagnostics file.
+    pub diagnostics: PathBuf,
+    /// The `.pvd` series, if frames were written.
+    pub series: Option<PathBuf>,
+    /// Kinetic energy at the end.
+    pub kinetic_energy: f64,
+    /// Mean pressure near the centroid at the end.
+    pub center_pressure: f64,
+}
+
+/// A run that could not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+    #[error("{error}; {frames} frames kept in {dir}")]
+    Sim {
+        error: SimError,
+        frames: usize,
+        dir: String,
+    },
+}
+
+/// The columns of `diagnostics.csv`.
+pub const DIAGNOSTICS: [&str; 10] = [
+    "step",
+    "time",
+    "dt",
+    "kinetic_energy",
+    "max_speed",
+    "center_pressure",
+    "ppe_iterations",
+    "ppe_residual",
+    "free_surface_particles",
+    "max_surface_accel",
+];
+
+/// Radius of the disc (ball) with the particles' total volume.
+pub fn equivalent_radius<const D: usize>(sim: &Simulation<D>) -> f64 {
+    let v = sim.particles.len() as f64 * sim.particles.volume();
+    match D {
+        2 => (v / std::f64::consts::PI).sqrt(),
+        3 => (3.0 * v / (4.0 * std::f64::consts::PI)).cbrt(),
+        _ => v,
+    }
+}
+
+/// Runs `case` to its end time. `observe` sees the simulation after every step (and once at
+/// `t = 0` with a default [`StepInfo`]); it is how the validation studies sample a run.
+pub fn run<const D: usize>(
+    case: &Case<D>,
+    opts: &RunOptions,
+    mut observe: impl FnMut(&Simulation<D>, &StepInfo),
+) -> Result<RunSummary, RunError> {
+    let mut sim = case.build();
+    run_simulation(&mut sim, case, opts, &mut observe)
+}
+
+/// Runs an already built simulation to the case's end time.
+pub fn run_simulation<const D: usize>(
+    sim: &mut Simulation<D>,
+    case: &Case<D>,
+    opts: &RunOptions,
+    observe: &mut impl FnMut(&Simulation<D>, &StepInfo),
+) -> Result<RunSummary, RunError> {
+    std::fs::create_dir_all(&opts.out_dir)?;
+    let start = Instant::now();
+    let diagnostics = opts.out_dir.join("diagnostics.csv");
+    let mut csv = CsvWriter::create(&diagnostics, &DIAGNOSTICS)?;
+    let write_frames = opts.frames && case.vtk;
+    let mut series = FrameSeries::new(&opts.out_dir, &case.name);
+    let r_center = 0.5 * equivalent_radius(sim);
+    let bar = progress_bar(opts.quiet);
+    let mut next_frame = 0.0;
+    let frame = |sim: &mut Simulation<D>, series: &mut FrameSeries| -> std::io::Result<()> {
+        sim.update_density();
+        series.write(sim.time, &sim.particles, &case.fields)
+    };
+    if write_frames {
+        frame(sim, &mut series)?;
+        next_frame += case.output_every;
+    }
+    observe(sim, &StepInfo::default());
+    let t_end = case.end_time;
+    let eps = 1e-9 * t_end;
+    while sim.time < t_end - eps {
+        let result = sim.step();
+        let info = match result {
+            Ok(info) => info,
+            Err(error) => {
+                csv.flush()?;
+                bar.abandon();
+                return Err(RunError::Sim {
+                    error,
+                    frames: series.len(),
+                    dir: opts.out_dir.display().to_string(),
+                });
+            }
+        };
+        let p = &sim.particles;
+        let max_st = p.surface_accel.iter().map(|a| a.norm()).fold(0.0, f64::max);
+        csv.row(&[
+            sim.step_count as f64,
+            sim.time,
+            info.dt,
+            p.kinetic_energy(),
+            p.max_speed(),
+            sim.center_pressure(r_center),
+            info.poisson.iterations as f64,
+            info.poisson.relative_residual,
+            info.n_free_surface as f64,
+            max_st,
+        ])?;
+        observe(sim, &info);
+        if write_frames && sim.time >= next_frame - eps {
+            frame(sim, &mut series)?;
+            next_frame += case.output_every;
+        }
+        bar.set_position((1000.0 * sim.time / t_end).min(1000.0) as u64);
+        bar.set_message(format!(
+            "t = {:.3e} / {:.3e} s, step {}, dt {:.2e}",
+            sim.time, t_end, sim.step_count, info.dt
+        ));
+    }
+    csv.flush()?;
+    bar.finish_and_clear();
+    Ok(RunSummary {
+        steps: sim.step_count,
+        time: sim.time,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        frames: series.len(),
+        diagnostics,
+        series: write_frames.then(|| series.pvd_path()),
+        kinetic_energy: sim.particles.kinetic_energy(),
+        center_pressure: sim.center_pressure(r_center),
+    })
+}
+
+fn progress_bar(quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(1000);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {percent:>3}%  {msg}  [{elapsed_precise} < {eta}]")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+/// Default output folder for a case file: `out/<file stem>`.
+pub fn default_out_dir(case_path: &Path) -> PathBuf {
+    let stem = case_path
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| "case".into());
+    PathBuf::from("out").join(stem)
+}

@@ -1,0 +1,342 @@
+//! The time step: the Cummins & Rudman (1999) projection, read top to bottom in [`Simulation::step`].
+
+use crate::Vector;
+use crate::kernel::{AnyKernel, Kernel};
+use crate::neighbors::{CellGrid, Domain, NeighborList};
+use crate::particles::Particles;
+use crate::projection::{PoissonMatrix, SolveInfo, detect_free_surface, pcg};
+use crate::shifting::{ShiftingParams, shift_vectors};
+use crate::sph;
+use crate::surface_tension::SurfaceTension;
+use std::f64::consts::PI;
+
+/// Coefficients of the time-step limits, or a fixed step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimeStepping {
+    /// `dt <= cfl h / |v|max` (and `cfl sqrt(h / |g|)`).
+    pub cfl: f64,
+    /// `dt <= viscous rho h^2 / mu`.
+    pub viscous: f64,
+    /// `dt <= capillary sqrt(rho h^3 / (2 pi sigma))`.
+    pub capillary: f64,
+    /// A fixed step, overriding the limits.
+    pub fixed: Option<f64>,
+    /// An upper bound on the step.
+    pub max: f64,
+}
+
+/// Everything the step needs besides the particles.
+#[derive(Clone, Debug)]
+pub struct SolverParams<const D: usize> {
+    /// Particle spacing `dx`.
+    pub spacing: f64,
+    /// Dynamic viscosity `mu`.
+    pub viscosity: f64,
+    /// Gravity.
+    pub gravity: Vector<D>,
+    /// Time-step limits.
+    pub time_stepping: TimeStepping,
+    /// Relative residual at which the pressure solve stops.
+    pub poisson_tolerance: f64,
+    /// Iteration cap of the pressure solve.
+    pub poisson_max_iterations: usize,
+    /// Free surface where `div r` is below this; `None` when the case has no free surface
+    /// (a periodic box filled with fluid), so that no void is ever mistaken for one.
+    pub free_surface_threshold: Option<f64>,
+    /// `zeta` in the `zeta^2 h^2` regularisation of the viscous and pressure Laplacians.
+    pub zeta: f64,
+    /// Particle shifting, if enabled.
+    pub shifting: Option<ShiftingParams>,
+    /// A speed beyond this stops the run as unstable.
+    pub max_speed: f64,
+    /// Reorder particles by cell every this many steps (0: never).
+    pub sort_every: usize,
+}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepInfo {
+    /// The step taken.
+    pub dt: f64,
+    /// The pressure solve.
+    pub poisson: SolveInfo,
+    /// Particles held at `p = 0`.
+    pub n_free_surface: usize,
+}
+
+/// Why a run stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// A quantity became non-finite or exceeded its bound.
+    #[error("unstable at step {step}, t = {time:.6e} s: {quantity} = {value:.3e} ({why})")]
+    Unstable {
+        quantity: &'static str,
+        value: f64,
+        why: String,
+        step: usize,
+        time: f64,
+    },
+    /// The surface-tension model failed.
+    #[error("surface tension failed at step {step}, t = {time:.6e} s: {message}")]
+    SurfaceTension {
+        message: String,
+        step: usize,
+        time: f64,
+    },
+}
+
+/// A running simulation.
+pub struct Simulation<const D: usize> {
+    /// The particles.
+    pub particles: Particles<D>,
+    /// The kernel.
+    pub kernel: AnyKernel,
+    /// Free space or a periodic box.
+    pub domain: Domain<D>,
+    /// Solver parameters.
+    pub params: SolverParams<D>,
+    /// The surface-tension model.
+    pub surface_tension: Box<dyn SurfaceTension<D>>,
+    /// Simulated time.
+    pub time: f64,
+    /// Steps taken.
+    pub step_count: usize,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// `eps^2 = zeta^2 h^2` of the Laplacians.
+    fn eps2(&self) -> f64 {
+        (self.params.zeta * self.kernel.h()).powi(2)
+    }
+
+    /// The step from the limits of [`TimeStepping`] at the current state.
+    pub fn time_step(&self) -> f64 {
+        let ts = &self.params.time_stepping;
+        if let Some(dt) = ts.fixed {
+            return dt;
+        }
+        let h = self.kernel.h();
+        let rho = self.particles.rho0;
+        let mut dt = ts.max;
+        let vmax = self.particles.max_speed();
+        if vmax > 0.0 {
+            dt = dt.min(ts.cfl * h / vmax);
+        }
+        let g = self.params.gravity.norm();
+        if g > 0.0 {
+            dt = dt.min(ts.cfl * (h / g).sqrt());
+        }
+        if self.params.viscosity > 0.0 {
+            dt = dt.min(ts.viscous * rho * h * h / self.params.viscosity);
+        }
+        let sigma = self.surface_tension.sigma();
+        if sigma > 0.0 {
+            dt = dt.min(ts.capillary * (rho * h.powi(3) / (2.0 * PI * sigma)).sqrt());
+        }
+        dt
+    }
+
+    /// The capillary time-step limit with coefficient 1, `sqrt(rho h^3 / (2 pi sigma))`.
+    pub fn capillary_time(&self) -> f64 {
+        let h = self.kernel.h();
+        (self.particles.rho0 * h.powi(3) / (2.0 * PI * self.surface_tension.sigma())).sqrt()
+    }
+
+    /// One projection step: predictor, pressure solve at `r*`, corrector, optional shifting.
+    pub fn step(&mut self) -> Result<StepInfo, SimError> {
+        if self.params.sort_every > 0 && self.step_count.is_multiple_of(self.params.sort_every) {
+            self.sort_by_cell();
+        }
+        let dt = self.time_step();
+        let mass = self.particles.mass;
+        let rho = self.particles.rho0;
+        let volume = self.particles.volume();
+        let eps2 = self.eps2();
+
+        // Forces at r^n.
+        let nl = NeighborList::build(&self.particles.pos, &self.kernel, &self.domain);
+        let force = self
+            .surface_tension
+            .compute(&self.particles, &nl)
+            .map_err(|message| SimError::SurfaceTension {
+                message,
+                step: self.step_count,
+                time: self.time,
+            })?;
+        let visc = sph::viscous_acceleration(
+            &nl,
+            &self.particles.vel,
+            self.params.viscosity,
+            mass,
+            rho,
+            eps2,
+        );
+
+        // Predictor: v* = v + dt (nu lap v + a_st + g), r* = r + dt v*.
+        let v_old = self.particles.vel.clone();
+        let v_star: Vec<Vector<D>> = (0..self.particles.len())
+            .map(|i| v_old[i] + (visc[i] + force.accel[i] + self.params.gravity) * dt)
+            .collect();
+        let r_star: Vec<Vector<D>> = (0..self.particles.len())
+            .map(|i| {
+                self.domain
+                    .wrap_position(self.particles.pos[i] + v_star[i] * dt)
+            })
+            .collect();
+
+        // Pressure Poisson equation at r*, p = 0 on the free surface.
+        let nl_star = NeighborList::build(&r_star, &self.kernel, &self.domain);
+        let free_surface = match self.params.free_surface_threshold {
+            Some(threshold) => {
+                detect_free_surface(&sph::position_divergence(&nl_star, volume), threshold)
+            }
+            None => vec![false; self.particles.len()],
+        };
+        let div_v = sph::divergence(&nl_star, &v_star, volume);
+        let matrix = PoissonMatrix::assemble(&nl_star, &free_surface, mass, rho, eps2);
+        let rhs: Vec<f64> = matrix
+            .particle_of
+            .iter()
+            .map(|&i| -div_v[i as usize] / dt)
+            .collect();
+        let mut p_unknown: Vec<f64> = matrix
+            .particle_of
+            .iter()
+            .map(|&i| self.particles.pressure[i as usize])
+            .collect();
+        let poisson = pcg(
+            &matrix,
+            &rhs,
+            &mut p_unknown,
+            self.params.poisson_tolerance,
+            self.params.poisson_max_iterations,
+        );
+        if matrix.singular {
+            // No free surface fixes the pressure level; the symmetric pressure gradient is not
+            // blind to that level on a disordered set, and negative pressure clumps particles
+            // (the tensile instability), so the level is set to make the smallest pressure zero.
+            let p_min = p_unknown.iter().cloned().fold(f64::INFINITY, f64::min);
+            p_unknown.iter_mut().for_each(|p| *p -= p_min);
+        }
+        let mut pressure = vec![0.0; self.particles.len()];
+        for (k, &i) in matrix.particle_of.iter().enumerate() {
+            pressure[i as usize] = p_unknown[k];
+        }
+
+        // Corrector: v = v* - dt grad p / rho, r = r^n + dt (v^n + v) / 2.
+        let grad_p = sph::pressure_gradient(&nl_star, &pressure, mass, rho);
+        for i in 0..self.particles.len() {
+            let v_new = v_star[i] - grad_p[i] * dt;
+            self.particles.pos[i] = self
+                .domain
+                .wrap_position(self.particles.pos[i] + (v_old[i] + v_new) * (0.5 * dt));
+            self.particles.vel[i] = v_new;
+        }
+        self.particles.pressure = pressure;
+        self.particles.curvature = force.curvature;
+        self.particles.normal = force.normal;
+        self.particles.surface_accel = force.accel;
+        let n_free_surface = free_surface.iter().filter(|&&f| f).count();
+        self.particles.free_surface = free_surface;
+
+        if let Some(shift) = self.params.shifting {
+            self.shift(&shift, dt);
+        }
+
+        self.time += dt;
+        self.step_count += 1;
+        self.check_stability(&poisson)?;
+        Ok(StepInfo {
+            dt,
+            poisson,
+            n_free_surface,
+        })
+    }
+
+    fn shift(&mut self, params: &ShiftingParams, dt: f64) {
+        let nl = NeighborList::build(&self.particles.pos, &self.kernel, &self.domain);
+        let dr = shift_vectors(
+            &nl,
+            &self.kernel,
+            &self.particles.vel,
+            &self.particles.free_surface,
+            self.particles.volume(),
+            self.params.spacing,
+            dt,
+            params,
+        );
+        // The velocity field stays put while the particles move through it: v_i += (dr . grad) v_i.
+        let grad_v = sph::velocity_gradient(&nl, &self.particles.vel, self.particles.volume());
+        for i in 0..self.particles.len() {
+            self.particles.vel[i] += grad_v[i] * dr[i];
+            self.particles.pos[i] = self.domain.wrap_position(self.particles.pos[i] + dr[i]);
+        }
+    }
+
+    fn check_stability(&self, poisson: &SolveInfo) -> Result<(), SimError> {
+        let unstable = |quantity, value: f64, why: String| SimError::Unstable {
+            quantity,
+            value,
+            why,
+            step: self.step_count,
+            time: self.time,
+        };
+        if !poisson.relative_residual.is_finite() {
+            return Err(unstable(
+                "pressure residual",
+                poisson.relative_residual,
+                "the pressure solve diverged".into(),
+            ));
+        }
+        if let Some(p) = self.particles.pressure.iter().find(|p| !p.is_finite()) {
+            return Err(unstable("pressure", *p, "not finite".into()));
+        }
+        let vmax = self
+            .particles
+            .vel
+            .iter()
+            .map(|v| v.norm())
+            .fold(
+                0.0,
+                |a: f64, b| if b.is_nan() { f64::NAN } else { a.max(b) },
+            );
+        if !vmax.is_finite() {
+            return Err(unstable("max speed", vmax, "not finite".into()));
+        }
+        if vmax > self.params.max_speed {
+            return Err(unstable(
+                "max speed",
+                vmax,
+                format!("above the bound {:.3e} m/s", self.params.max_speed),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Reorders the particles by cell of the neighbour grid, for memory locality.
+    pub fn sort_by_cell(&mut self) {
+        let grid = CellGrid::with_domain(&self.particles.pos, self.kernel.support(), &self.domain);
+        let order = grid.cell_order().to_vec();
+        self.particles.reorder(&order);
+    }
+
+    /// The summation density at the current positions (written to the frames).
+    pub fn update_density(&mut self) {
+        let nl = NeighborList::build(&self.particles.pos, &self.kernel, &self.domain);
+        self.particles.density =
+            sph::summation_density(&nl, self.particles.mass, self.kernel.w(0.0));
+    }
+
+    /// Mean pressure over particles within `radius` of the centroid.
+    pub fn center_pressure(&self, radius: f64) -> f64 {
+        let c = self.particles.centroid();
+        let (mut s, mut n) = (0.0, 0usize);
+        for (x, p) in self.particles.pos.iter().zip(&self.particles.pressure) {
+            if self.domain.wrap_delta(x - c).norm() <= radius {
+                s += p;
+                n += 1;
+            }
+        }
+        if n == 0 { 0.0 } else { s / n as f64 }
+    }
+}

@@ -1,0 +1,136 @@
+//! End-to-end physics of the projection solver (no surface tension).
+
+use meniscus::case::{self, Case};
+use meniscus::run::{RunOptions, run};
+use std::path::PathBuf;
+
+fn load(path: &str) -> Case<2> {
+    let root = env!("CARGO_MANIFEST_DIR");
+    case::read(&PathBuf::from(root).join(path))
+        .unwrap()
+        .validate::<2>("test")
+        .unwrap()
+}
+
+fn parse(text: &str) -> Case<2> {
+    case::parse(text).unwrap().validate::<2>("test").unwrap()
+}
+
+fn quiet(name: &str) -> RunOptions {
+    RunOptions {
+        out_dir: std::env::temp_dir().join(format!("meniscus-test-{name}-{}", std::process::id())),
+        quiet: true,
+        frames: false,
+    }
+}
+
+/// Least-squares slope of `y` against `x`.
+fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    sxy / sxx
+}
+
+#[test]
+fn taylor_green_energy_decays_at_the_viscous_rate() {
+    let case = load("cases/taylor_green.toml");
+    let (mut t, mut ln_ke) = (Vec::new(), Vec::new());
+    run(&case, &quiet("tg"), |sim, _| {
+        t.push(sim.time);
+        ln_ke.push(sim.particles.kinetic_energy().ln());
+    })
+    .unwrap();
+    let nu = case.viscosity / case.density;
+    let expected = 16.0 * std::f64::consts::PI.powi(2) * nu; // L = 1
+    let rate = -slope(&t, &ln_ke);
+    let err = (rate - expected).abs() / expected;
+    eprintln!(
+        "Taylor-Green Re = 100: KE decay rate {rate:.4} vs {expected:.4} ({:.2}%)",
+        100.0 * err
+    );
+    assert!(*t.last().unwrap() >= 1.0 - 1e-9, "one convective time");
+    assert!(err < 0.02, "decay rate {rate} vs {expected}");
+}
+
+const DROP: &str = r#"
+dimension = 2
+[fluid]
+density = 1000.0
+viscosity = 0.1
+[particles]
+spacing = 1e-4
+shape = { kind = "circle", center = [0.0, 0.0], radius = 1e-3 }
+[time]
+end = 1.0
+fixed_dt = 1e-5
+"#;
+
+#[test]
+fn a_drop_at_rest_stays_at_rest_with_zero_pressure() {
+    let case = parse(&DROP.replace("end = 1.0", "end = 1e-2"));
+    let mut max_speed: f64 = 0.0;
+    let mut max_p: f64 = 0.0;
+    let mut steps = 0;
+    run(&case, &quiet("rest"), |sim, _| {
+        max_speed = max_speed.max(sim.particles.max_speed());
+        max_p = sim
+            .particles
+            .pressure
+            .iter()
+            .fold(max_p, |m, p| m.max(p.abs()));
+        steps = sim.step_count;
+    })
+    .unwrap();
+    assert_eq!(steps, 1000);
+    // The velocity scale of a drop at rest is the viscous one, mu / (rho R).
+    let scale = case.viscosity / (case.density * 1e-3);
+    assert!(max_speed < 1e-8 * scale, "max speed {max_speed}");
+    assert!(max_p < 1e-12, "pressure {max_p}");
+}
+
+#[test]
+fn a_free_oscillating_drop_conserves_momentum_and_loses_energy() {
+    let text = DROP.replace("end = 1.0", "end = 3e-3")
+        + "[initial_velocity]\nkind = \"oscillation\"\nu0 = 0.1\nr0 = 4e-4\n";
+    let case = parse(&text);
+    let mut ke = Vec::new();
+    let mut worst_p: f64 = 0.0;
+    let mut worst_l: f64 = 0.0;
+    run(&case, &quiet("osc"), |sim, _| {
+        let p = &sim.particles;
+        let c = p.centroid();
+        let (mut mom, mut ang, mut sum_mv, mut sum_mrv) =
+            (meniscus::Vector::<2>::zeros(), 0.0, 0.0, 0.0);
+        for (x, v) in p.pos.iter().zip(&p.vel) {
+            let r = x - c;
+            mom += v * p.mass;
+            ang += p.mass * (r.x * v.y - r.y * v.x);
+            sum_mv += p.mass * v.norm();
+            sum_mrv += p.mass * r.norm() * v.norm();
+        }
+        worst_p = worst_p.max(mom.norm() / sum_mv);
+        worst_l = worst_l.max(ang.abs() / sum_mrv);
+        ke.push(p.kinetic_energy());
+    })
+    .unwrap();
+    assert!(ke.len() > 200);
+    assert!(worst_p < 1e-10, "linear momentum / sum m|v| = {worst_p:e}");
+    assert!(
+        worst_l < 1e-8,
+        "angular momentum / sum m|r||v| = {worst_l:e}"
+    );
+    for w in ke.windows(2) {
+        assert!(
+            w[1] <= w[0],
+            "kinetic energy rose from {} to {}",
+            w[0],
+            w[1]
+        );
+    }
+    assert!(
+        ke.last().unwrap() < &(0.9 * ke[0]),
+        "viscosity should take energy"
+    );
+}
