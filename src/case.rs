@@ -4,6 +4,7 @@
 //! Every error is one line naming the field and the allowed range; unknown keys are rejected.
 
 use crate::Vector;
+use crate::interface::{EvalAt, LocalParams, Placement, ReconstructionParams, SolverKind};
 use crate::kernel::{AnyKernel, KernelKind};
 use crate::layout::Shape;
 use crate::neighbors::Domain;
@@ -11,7 +12,7 @@ use crate::particles::Particles;
 use crate::projection::default_surface_threshold;
 use crate::shifting::ShiftingParams;
 use crate::solver::{Simulation, SolverParams, TimeStepping};
-use crate::surface_tension::{NoSurfaceTension, SurfaceTension};
+use crate::surface_tension::{Chi, MorrisCsf, NoSurfaceTension, RbfCsf, SurfaceTension};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -132,14 +133,39 @@ pub struct SurfaceTensionSpec {
     /// Which model.
     #[serde(default)]
     pub model: ModelSpec,
+    /// Smoothing `eta` of the RBF fit in `dx`-scaled coordinates: `"default"` or a number in [0, 1).
+    pub eta: Option<NumberOr>,
+    /// `chi`: `"auto"` or a number > 0.
+    pub chi: Option<NumberOr>,
+    /// RBF solver: `"global"` or `"local"`.
+    pub solver: Option<String>,
+    /// Where curvature is evaluated: `"interface"` or `"particle"`.
+    pub eval_at: Option<EvalAt>,
+    /// Data points: `"normal"` (triples along the normal) or `"grid"` (the paper's fine grid).
+    pub placement: Option<String>,
+    /// Tangential spacing of the normal triples, in units of `dx`.
+    pub tangential_spacing: Option<f64>,
+}
+
+/// A number, or a keyword such as `"auto"` or `"default"`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum NumberOr {
+    Number(f64),
+    Word(String),
 }
 
 /// `surface_tension.model`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ModelSpec {
+    /// No surface tension.
     #[default]
     None,
+    /// The paper's RBF-reconstructed interface.
+    Rbf,
+    /// Morris (2000) CSF.
+    Morris,
 }
 
 /// `[time]`.
@@ -294,6 +320,8 @@ pub struct Case<const D: usize> {
     pub domain: Domain<D>,
     pub gravity: Vector<D>,
     pub model: ModelSpec,
+    pub reconstruction: ReconstructionParams,
+    pub chi: Chi,
     pub end_time: f64,
     pub time_stepping: TimeStepping,
     pub kernel: KernelKind,
@@ -575,6 +603,69 @@ impl CaseFile {
             }
             None => FIELDS.iter().map(|s| s.to_string()).collect(),
         };
+        let st = &self.surface_tension;
+        let mut reconstruction = ReconstructionParams::new(spacing);
+        reconstruction.h = h_ratio * spacing;
+        reconstruction.kernel = n.kernel;
+        match &st.eta {
+            None => {}
+            Some(NumberOr::Word(w)) if w == "default" => {}
+            Some(NumberOr::Number(e)) if e.is_finite() && (0.0..1.0).contains(e) => {
+                reconstruction.eta = *e
+            }
+            Some(other) => {
+                return err(format!(
+                    "surface_tension.eta = {other:?}: must be \"default\" or a number in [0, 1)"
+                ));
+            }
+        }
+        let chi = match &st.chi {
+            None => Chi::Auto,
+            Some(NumberOr::Word(w)) if w == "auto" => Chi::Auto,
+            Some(NumberOr::Number(c)) if c.is_finite() && *c > 0.0 => Chi::Fixed(*c),
+            Some(other) => {
+                return err(format!(
+                    "surface_tension.chi = {other:?}: must be \"auto\" or a number > 0"
+                ));
+            }
+        };
+        match st.solver.as_deref() {
+            None | Some("global") => reconstruction.solver = SolverKind::Global,
+            Some("local") => reconstruction.solver = SolverKind::Local(LocalParams::default()),
+            Some(other) => {
+                return err(format!(
+                    "surface_tension.solver = \"{other}\": must be \"global\" or \"local\""
+                ));
+            }
+        }
+        if let Some(e) = st.eval_at {
+            reconstruction.eval_at = e;
+        }
+        let tangential = match st.tangential_spacing {
+            Some(t) => in_range("surface_tension.tangential_spacing", t, 0.0, 4.0)?,
+            None => 0.5,
+        };
+        match st.placement.as_deref() {
+            None | Some("normal") => {
+                if let Placement::Normal {
+                    tangential_spacing, ..
+                } = &mut reconstruction.placement
+                {
+                    *tangential_spacing = tangential;
+                }
+            }
+            Some("grid") => reconstruction.placement = Placement::Grid { refine: 10 },
+            Some(other) => {
+                return err(format!(
+                    "surface_tension.placement = \"{other}\": must be \"normal\" or \"grid\""
+                ));
+            }
+        }
+        if self.surface_tension.model != ModelSpec::None && sigma == 0.0 {
+            return err(
+                "fluid.surface_tension = 0 with a surface-tension model: give sigma > 0 or model = \"none\"",
+            );
+        }
         Ok(Case {
             name: self
                 .name
@@ -590,6 +681,8 @@ impl CaseFile {
             domain,
             gravity,
             model: self.surface_tension.model,
+            reconstruction,
+            chi,
             end_time,
             time_stepping,
             kernel: n.kernel,
@@ -659,6 +752,14 @@ impl<const D: usize> Case<D> {
     pub fn surface_tension_model(&self) -> Box<dyn SurfaceTension<D>> {
         match self.model {
             ModelSpec::None => Box::new(NoSurfaceTension),
+            ModelSpec::Rbf => Box::new(RbfCsf::new(self.sigma, self.reconstruction, self.chi)),
+            ModelSpec::Morris => Box::new(MorrisCsf {
+                sigma: self.sigma,
+                kernel: AnyKernel::new(self.kernel, self.h(), D),
+                spacing: self.spacing,
+                chi: self.chi,
+                last_chi: f64::NAN,
+            }),
         }
     }
 

@@ -5,6 +5,7 @@
 //! Everything is generic over the spatial dimension `D`.
 
 pub mod case;
+pub mod interface;
 pub mod kernel;
 pub mod layout;
 pub mod neighbors;

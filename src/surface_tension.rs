@@ -56,3 +56,226 @@ impl<const D: usize> SurfaceTension<D> for NoSurfaceTension {
         0.0
     }
 }
+
+use crate::interface::{
+    self, C_INTERFACE, ColorSampler, Reconstruction, ReconstructionParams, marching_squares,
+};
+use crate::kernel::{AnyKernel, Kernel};
+use rayon::prelude::*;
+use std::any::Any;
+
+/// How the one-phase correction `chi` of the surface delta function is set (paper Section IV-B).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Chi {
+    /// So that Eq. 5 holds on the current particles: `sum_band V chi |grad C_sph| / [C]` equals the
+    /// length of the reconstructed interface (2D). In 3D, where no contour is extracted yet, 2.
+    Auto,
+    /// A fixed value.
+    Fixed(f64),
+}
+
+/// `chi` in 3D, and wherever no interface length is available: the two-phase delta function
+/// integrates to one over both sides of the interface, one phase holds about half of it.
+pub const CHI_FALLBACK: f64 = 2.0;
+
+/// `chi = length / sum_band V |grad C_sph|`.
+fn chi_from_length(length: f64, weights: &[f64], volume: f64) -> f64 {
+    let s: f64 = weights.iter().sum::<f64>() * volume;
+    if s > 0.0 && length > 0.0 {
+        length / s
+    } else {
+        CHI_FALLBACK
+    }
+}
+
+/// The paper's model (Section IV-B): normal and curvature from the smoothing RBF fit `C_rbf`,
+/// delta function `chi |grad C_sph| / [C]` from the SPH colour, `[C] = 1`:
+/// `a_i = sigma kappa_i n_i chi |grad C_sph,i| / rho_i`, directed inward for a convex drop.
+pub struct RbfCsf {
+    /// `sigma`, N/m.
+    pub sigma: f64,
+    /// Reconstruction parameters.
+    pub params: ReconstructionParams,
+    /// The `chi` rule.
+    pub chi: Chi,
+    /// `chi` of the last step.
+    pub last_chi: f64,
+    /// Interface length of the last step (2D; 0 where not computed).
+    pub last_length: f64,
+    /// Data points of the last fit.
+    pub last_data_points: usize,
+}
+
+impl RbfCsf {
+    /// The model with surface tension `sigma`.
+    pub fn new(sigma: f64, params: ReconstructionParams, chi: Chi) -> Self {
+        Self {
+            sigma,
+            params,
+            chi,
+            last_chi: f64::NAN,
+            last_length: 0.0,
+            last_data_points: 0,
+        }
+    }
+}
+
+/// Length of the `C_rbf = C_I` contour in 2D; `None` in other dimensions.
+fn rbf_interface_length<const D: usize>(rec: &Reconstruction<D>) -> Option<f64> {
+    let rec2 = (rec as &dyn Any).downcast_ref::<Reconstruction<2>>()?;
+    Some(rec2.contour(rec2.params.spacing / 4.0).length)
+}
+
+/// Length of the `C_sph = C_I` contour in 2D (for the Morris model); `None` in other dimensions.
+#[allow(clippy::ptr_arg)] // `Vec` rather than a slice: it is what `Any` can recognise
+fn sph_interface_length<const D: usize>(
+    positions: &Vec<Vector<D>>,
+    kernel: AnyKernel,
+    spacing: f64,
+) -> Option<f64> {
+    let pos2: &[Vector<2>] = (positions as &dyn Any).downcast_ref::<Vec<Vector<2>>>()?;
+    let sampler = ColorSampler::new(pos2, kernel, spacing);
+    let mut lo = Vector::<2>::repeat(f64::INFINITY);
+    let mut hi = Vector::<2>::repeat(f64::NEG_INFINITY);
+    for x in pos2 {
+        lo = lo.inf(x);
+        hi = hi.sup(x);
+    }
+    let pad = 3.0 * spacing;
+    lo -= Vector::<2>::repeat(pad);
+    hi += Vector::<2>::repeat(pad);
+    let g = spacing / 4.0;
+    let nx = ((hi.x - lo.x) / g).ceil() as usize + 1;
+    let ny = ((hi.y - lo.y) / g).ceil() as usize + 1;
+    let values: Vec<f64> = (0..nx * ny)
+        .into_par_iter()
+        .map(|id| sampler.value(&(lo + Vector::<2>::new((id % nx) as f64, (id / nx) as f64) * g)))
+        .collect();
+    Some(marching_squares(&values, nx, ny, lo, g, C_INTERFACE).length)
+}
+
+impl<const D: usize> SurfaceTension<D> for RbfCsf {
+    fn name(&self) -> &'static str {
+        "rbf"
+    }
+    fn compute(
+        &mut self,
+        particles: &Particles<D>,
+        _nl: &NeighborList<D>,
+    ) -> Result<SurfaceForce<D>, String> {
+        let rec =
+            interface::reconstruct(&particles.pos, &self.params).map_err(|e| e.to_string())?;
+        let weights: Vec<f64> = rec
+            .grad_c_sph
+            .iter()
+            .zip(&rec.in_band)
+            .map(|(g, &b)| if b { g.norm() } else { 0.0 })
+            .collect();
+        let volume = particles.volume();
+        let chi = match self.chi {
+            Chi::Fixed(c) => c,
+            Chi::Auto => match rbf_interface_length(&rec) {
+                Some(length) => {
+                    self.last_length = length;
+                    chi_from_length(length, &weights, volume)
+                }
+                None => CHI_FALLBACK,
+            },
+        };
+        self.last_chi = chi;
+        self.last_data_points = rec.data_points.len();
+        let accel = (0..particles.len())
+            .map(|i| {
+                rec.normal[i] * (-self.sigma * rec.kappa[i] * chi * weights[i] / particles.rho0)
+            })
+            .collect();
+        Ok(SurfaceForce {
+            accel,
+            curvature: rec.kappa,
+            normal: rec.normal,
+        })
+    }
+    fn sigma(&self) -> f64 {
+        self.sigma
+    }
+}
+
+/// The baseline (Morris 2000): CSF with the SPH colour gradient and `kappa = -div n_hat` over
+/// neighbours with a valid normal; the same band and the same `chi` rule as [`RbfCsf`], with the
+/// interface length from the `C_sph = C_I` contour.
+pub struct MorrisCsf {
+    /// `sigma`, N/m.
+    pub sigma: f64,
+    /// Kernel of the colour function.
+    pub kernel: AnyKernel,
+    /// Particle spacing.
+    pub spacing: f64,
+    /// The `chi` rule.
+    pub chi: Chi,
+    /// `chi` of the last step.
+    pub last_chi: f64,
+}
+
+impl<const D: usize> SurfaceTension<D> for MorrisCsf {
+    fn name(&self) -> &'static str {
+        "morris"
+    }
+    fn compute(
+        &mut self,
+        particles: &Particles<D>,
+        _nl: &NeighborList<D>,
+    ) -> Result<SurfaceForce<D>, String> {
+        let h = self.kernel.h();
+        let kappa = interface::morris_curvature(&particles.pos, &self.kernel, self.spacing);
+        let sampler = ColorSampler::new(&particles.pos, self.kernel, self.spacing);
+        let grads: Vec<Vector<D>> = particles
+            .pos
+            .par_iter()
+            .map(|x| sampler.value_and_gradient(x).1)
+            .collect();
+        let in_band: Vec<bool> = grads
+            .iter()
+            .map(|g| g.norm() * h > interface::DEFAULT_BAND_THRESHOLD)
+            .collect();
+        let weights: Vec<f64> = grads
+            .iter()
+            .zip(&in_band)
+            .map(|(g, &b)| if b { g.norm() } else { 0.0 })
+            .collect();
+        let chi = match self.chi {
+            Chi::Fixed(c) => c,
+            Chi::Auto => match sph_interface_length(&particles.pos, self.kernel, self.spacing) {
+                Some(length) => chi_from_length(length, &weights, particles.volume()),
+                None => CHI_FALLBACK,
+            },
+        };
+        self.last_chi = chi;
+        let normal: Vec<Vector<D>> = grads
+            .iter()
+            .zip(&in_band)
+            .map(|(g, &b)| {
+                if b {
+                    -g / g.norm()
+                } else {
+                    Vector::<D>::zeros()
+                }
+            })
+            .collect();
+        let accel = (0..particles.len())
+            .map(|i| normal[i] * (-self.sigma * kappa[i] * chi * weights[i] / particles.rho0))
+            .collect();
+        let curvature = kappa
+            .iter()
+            .zip(&in_band)
+            .map(|(k, &b)| if b { *k } else { 0.0 })
+            .collect();
+        Ok(SurfaceForce {
+            accel,
+            curvature,
+            normal,
+        })
+    }
+    fn sigma(&self) -> f64 {
+        self.sigma
+    }
+}

@@ -1,0 +1,93 @@
+//! SPH colour function `C_sph` of a single phase in vacuum (paper Section IV-A).
+
+use crate::Vector;
+use crate::kernel::{AnyKernel, Kernel};
+use crate::neighbors::CellGrid;
+
+/// The colour level that defines the interface, `C_I` (paper Section IV: the mean of the two colours).
+pub const C_INTERFACE: f64 = 0.5;
+
+/// Samples `C_sph(x) = sum_j C_j V_n W(|x - x_j|)` (the paper's colour interpolation, Section IV-A)
+/// with all `C_j = 1` and the nominal volume `V_n = dx^D`.
+///
+/// The nominal rather than the actual volume is used so that the colour does not rise spuriously
+/// where particles near the free surface have a low summation density.
+pub struct ColorSampler<'a, const D: usize> {
+    positions: &'a [Vector<D>],
+    grid: CellGrid<D>,
+    kernel: AnyKernel,
+    volume: f64,
+}
+
+impl<'a, const D: usize> ColorSampler<'a, D> {
+    /// Sampler over `positions` with nominal spacing `spacing` (so `V_n = spacing^D`).
+    pub fn new(positions: &'a [Vector<D>], kernel: AnyKernel, spacing: f64) -> Self {
+        let grid = CellGrid::new(positions, kernel.support());
+        Self {
+            positions,
+            grid,
+            kernel,
+            volume: spacing.powi(D as i32),
+        }
+    }
+
+    /// The kernel used for sampling.
+    pub fn kernel(&self) -> &AnyKernel {
+        &self.kernel
+    }
+
+    /// `C_sph(x)`.
+    pub fn value(&self, x: &Vector<D>) -> f64 {
+        let mut c = 0.0;
+        self.grid
+            .for_each_near(self.positions, x, self.kernel.support(), |_, _, r| {
+                c += self.kernel.w(r);
+            });
+        c * self.volume
+    }
+
+    /// `C_sph(x)` and its gradient `sum_j V_n grad W(x - x_j)`.
+    pub fn value_and_gradient(&self, x: &Vector<D>) -> (f64, Vector<D>) {
+        let mut c = 0.0;
+        let mut g = Vector::<D>::zeros();
+        self.grid
+            .for_each_near(self.positions, x, self.kernel.support(), |_, d, r| {
+                c += self.kernel.w(r);
+                g += self.kernel.grad_w(&d, r);
+            });
+        (c * self.volume, g * self.volume)
+    }
+
+    /// Newton projection of `x` onto the level set `C_sph = level` along the colour gradient.
+    ///
+    /// Returns `None` when the gradient vanishes or the iteration does not settle within
+    /// `max_step` of the start, so that seeds far from the interface are dropped rather than
+    /// dragged onto a spurious level set.
+    pub fn project(&self, x: &Vector<D>, level: f64, max_step: f64) -> Option<Vector<D>> {
+        let h = self.kernel.h();
+        let mut y = *x;
+        for _ in 0..20 {
+            let (c, g) = self.value_and_gradient(&y);
+            let g2 = g.norm_squared();
+            if g2 * h * h < 1e-8 {
+                return None;
+            }
+            let step = g * ((level - c) / g2);
+            // Limit the step to a fraction of h: C_sph is only locally linear.
+            let s = step.norm();
+            y += if s > 0.5 * h {
+                step * (0.5 * h / s)
+            } else {
+                step
+            };
+            if (y - x).norm() > max_step {
+                return None;
+            }
+            if s < 1e-10 * h {
+                return Some(y);
+            }
+        }
+        let c = self.value(&y);
+        ((c - level).abs() < 1e-6).then_some(y)
+    }
+}

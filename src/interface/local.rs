@@ -1,0 +1,211 @@
+//! Partition-of-unity RBF: many small smoothing fits blended by compactly supported weights.
+//!
+//! `S(x) = sum_p w_p(x) S_p(x) / sum_p w_p(x)`, with `S_p` the global fit ([`CubicRbf`]) of the
+//! data points within the patch radius and `w_p` a Wendland C2 bump. The cost is linear in the
+//! number of data points for a fixed patch size (each patch holds a bounded number of points).
+//!
+//! Limitation (measured): at the default `rho = 1e6` the global fit smooths over tens of `dx`,
+//! more than a patch spans, so the blend does not reproduce it: with 12 dx spacing and 24 dx
+//! radius the curvature differs from the global fit by 12% RMS at R/dx = 40 and 22% on the 2:1
+//! ellipse. It agrees only where one patch covers the whole drop, or at light smoothing.
+
+use super::InterfaceError;
+use super::rbf::{CubicRbf, FieldEval, RhoChoice};
+use crate::Vector;
+use crate::neighbors::CellGrid;
+use nalgebra::SMatrix;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+
+/// Patch layout of the partition-of-unity solver, in units of `dx`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LocalParams {
+    /// Patch centres: one per occupied cell of this size (the mean of the data points in it).
+    pub patch_spacing: f64,
+    /// Patch radius over patch spacing (> 1 for overlap).
+    pub overlap: f64,
+}
+
+impl Default for LocalParams {
+    fn default() -> Self {
+        Self {
+            patch_spacing: 12.0,
+            overlap: 2.0,
+        }
+    }
+}
+
+/// A partition-of-unity fit.
+#[derive(Clone, Debug)]
+pub struct PartitionOfUnity<const D: usize> {
+    centres: Vec<Vector<D>>,
+    radius: f64,
+    patches: Vec<CubicRbf<D>>,
+    grid: CellGrid<D>,
+}
+
+/// Wendland C2 bump `(1 - q)^4 (4 q + 1)`, `q = r / radius`: value, gradient, Hessian in `x`.
+fn weight<const D: usize>(d: &Vector<D>, radius: f64) -> (f64, Vector<D>, SMatrix<f64, D, D>) {
+    let r = d.norm();
+    let q = r / radius;
+    if q >= 1.0 {
+        return (0.0, Vector::zeros(), SMatrix::zeros());
+    }
+    let t = 1.0 - q;
+    let r2 = radius * radius;
+    let w = t.powi(4) * (4.0 * q + 1.0);
+    // psi'(r)/r = -20 (1-q)^3 / R^2 is regular at r = 0.
+    let dpsi_over_r = -20.0 * t.powi(3) / r2;
+    let grad = d * dpsi_over_r;
+    let mut hess = SMatrix::<f64, D, D>::identity() * dpsi_over_r;
+    if r > 0.0 {
+        hess += (d * d.transpose()) * (60.0 * t * t / (r2 * radius * r));
+    }
+    (w, grad, hess)
+}
+
+impl<const D: usize> PartitionOfUnity<D> {
+    /// Fits the patches (in parallel) with smoothing `rho` in coordinates scaled by `scale` (= dx).
+    pub fn fit(
+        points: &[Vector<D>],
+        values: &[f64],
+        scale: f64,
+        rho: RhoChoice,
+        params: LocalParams,
+    ) -> Result<Self, InterfaceError> {
+        if !(params.patch_spacing > 0.0 && params.overlap > 1.0) {
+            return Err(InterfaceError::InvalidParameter {
+                name: "local.overlap",
+                value: params.overlap,
+                allowed: "> 1, with patch_spacing > 0",
+            });
+        }
+        let cell = params.patch_spacing * scale;
+        let radius = params.overlap * cell;
+        let mut bins: HashMap<Vec<i64>, (Vector<D>, usize)> = HashMap::new();
+        for p in points {
+            let key: Vec<i64> = p.iter().map(|x| (x / cell).floor() as i64).collect();
+            let e = bins.entry(key).or_insert((Vector::zeros(), 0));
+            e.0 += p;
+            e.1 += 1;
+        }
+        let mut seeds: Vec<(Vec<i64>, Vector<D>)> = bins
+            .into_iter()
+            .map(|(k, (s, n))| (k, s / n as f64))
+            .collect();
+        // HashMap order is random; sort so the fit is reproducible.
+        seeds.sort_by(|a, b| a.0.cmp(&b.0));
+        let data_grid = CellGrid::new(points, radius);
+        let fitted: Vec<(Vector<D>, CubicRbf<D>)> = seeds
+            .par_iter()
+            .filter_map(|(_, c)| {
+                let mut pts = Vec::new();
+                let mut vals = Vec::new();
+                data_grid.for_each_near(points, c, radius, |j, _, _| {
+                    pts.push(points[j]);
+                    vals.push(values[j]);
+                });
+                // A patch too small to fix the linear part is left out; its neighbours cover it.
+                CubicRbf::fit_with(&pts, &vals, *c, scale, rho)
+                    .ok()
+                    .map(|f| (*c, f))
+            })
+            .collect();
+        if fitted.is_empty() {
+            return Err(InterfaceError::TooFewDataPoints {
+                got: points.len(),
+                need: D + 2,
+            });
+        }
+        let centres: Vec<Vector<D>> = fitted.iter().map(|f| f.0).collect();
+        let patches = fitted.into_iter().map(|f| f.1).collect();
+        let grid = CellGrid::new(&centres, radius);
+        Ok(Self {
+            centres,
+            radius,
+            patches,
+            grid,
+        })
+    }
+
+    /// The `rho` of each patch (differs between patches under GCV).
+    pub fn patch_rhos(&self) -> Vec<f64> {
+        self.patches.iter().map(|p| p.rho()).collect()
+    }
+
+    /// Number of patches.
+    pub fn num_patches(&self) -> usize {
+        self.patches.len()
+    }
+
+    /// Blended value, gradient and Hessian; the derivatives include those of the weights
+    /// (quotient rule on `N / W` with `N = sum w_p S_p`, `W = sum w_p`).
+    ///
+    /// Outside every patch the nearest patch's own fit is returned, so the field stays defined
+    /// (for contouring a box) though not smooth there; that happens only far from the data.
+    pub fn eval(&self, x: &Vector<D>) -> FieldEval<D> {
+        let mut n = FieldEval::<D>::zero();
+        let mut w = FieldEval::<D>::zero();
+        self.grid
+            .for_each_near(&self.centres, x, self.radius, |p, d, _| {
+                let (wp, gw, hw) = weight(&d, self.radius);
+                let s = self.patches[p].eval(x);
+                let cross = gw * s.gradient.transpose();
+                n.value += wp * s.value;
+                n.gradient += s.gradient * wp + gw * s.value;
+                n.hessian += s.hessian * wp + cross + cross.transpose() + hw * s.value;
+                w.value += wp;
+                w.gradient += gw;
+                w.hessian += hw;
+            });
+        if w.value <= 0.0 {
+            let nearest = (0..self.centres.len())
+                .min_by(|&a, &b| {
+                    (x - self.centres[a])
+                        .norm_squared()
+                        .total_cmp(&(x - self.centres[b]).norm_squared())
+                })
+                .expect("at least one patch");
+            return self.patches[nearest].eval(x);
+        }
+        let s = n.value / w.value;
+        let g = (n.gradient - w.gradient * s) / w.value;
+        let cross = g * w.gradient.transpose();
+        let h = (n.hessian - cross - cross.transpose() - w.hessian * s) / w.value;
+        FieldEval {
+            value: s,
+            gradient: g,
+            hessian: h,
+        }
+    }
+
+    /// Blended value only.
+    pub fn value(&self, x: &Vector<D>) -> f64 {
+        self.eval(x).value
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weight_derivatives_match_finite_differences() {
+        let d = Vector::<2>::new(0.3, -0.45);
+        let (_, g, h) = weight(&d, 1.1);
+        let eps = 1e-6;
+        for a in 0..2 {
+            let mut p = d;
+            let mut m = d;
+            p[a] += eps;
+            m[a] -= eps;
+            let (wp, gp, _) = weight(&p, 1.1);
+            let (wm, gm, _) = weight(&m, 1.1);
+            assert!(((wp - wm) / (2.0 * eps) - g[a]).abs() < 1e-8);
+            for b in 0..2 {
+                assert!(((gp[b] - gm[b]) / (2.0 * eps) - h[(b, a)]).abs() < 1e-7);
+            }
+        }
+    }
+}

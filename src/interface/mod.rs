@@ -1,0 +1,390 @@
+//! Interface reconstruction by a smoothing RBF fit of the SPH colour function (paper Sections III
+//! and IV).
+//!
+//! Data flow of [`reconstruct`]: particles -> `C_sph` and its gradient at the particles
+//! ([`color`]) -> band of particles with a large colour gradient -> data points near
+//! `C_sph = C_I` ([`data_points`]) -> smoothing cubic RBF fit, global ([`rbf`]) or partition of
+//! unity ([`local`]) -> outward normal and total curvature at the band particles, at the particle
+//! or at the closest interface point ([`curvature`], Eq. 4). [`contour`] extracts the 2D level set;
+//! [`shapes`] builds lattice drops and runs the smoothing study.
+
+pub mod color;
+pub mod contour;
+pub mod curvature;
+pub mod data_points;
+pub mod local;
+pub mod rbf;
+pub mod shapes;
+
+#[cfg(test)]
+mod tests;
+
+pub use color::{C_INTERFACE, ColorSampler};
+pub use contour::{Contour, Polyline, marching_squares};
+pub use curvature::{EvalAt, normal_and_curvature, project_to_level};
+pub use data_points::Placement;
+pub use local::{LocalParams, PartitionOfUnity};
+pub use rbf::{CubicRbf, FieldEval, RhoChoice, eta_from_rho, rho_from_eta};
+
+use crate::Vector;
+use crate::kernel::{AnyKernel, Kernel, KernelKind};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Why a reconstruction could not be made.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum InterfaceError {
+    #[error("too few particles: {got} (need at least {need})")]
+    TooFewParticles { got: usize, need: usize },
+    #[error("no interface found: no particle has |grad C_sph| above the band threshold")]
+    NoInterface,
+    #[error("too few RBF data points: {got} (need at least {need})")]
+    TooFewDataPoints { got: usize, need: usize },
+    #[error("RBF data points lie on one hyperplane: the linear polynomial is not determined")]
+    DegenerateDataPoints,
+    #[error("invalid parameter `{name}` = {value}: allowed {allowed}")]
+    InvalidParameter {
+        name: &'static str,
+        value: f64,
+        allowed: &'static str,
+    },
+    #[error("invalid input: {0}")]
+    InvalidInput(&'static str),
+    #[error("the RBF system could not be solved (non-finite solution)")]
+    SolveFailed,
+}
+
+/// Which solver fits the RBF.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverKind {
+    /// One dense fit of all data points ([`CubicRbf`]): `O(M^3)`.
+    #[default]
+    Global,
+    /// Partition of unity of small fits ([`PartitionOfUnity`]): `O(M)` for a fixed patch size.
+    Local(LocalParams),
+}
+
+impl SolverKind {
+    /// [`SolverKind::Local`] with the default patch layout.
+    pub fn default_local() -> Self {
+        SolverKind::Local(LocalParams::default())
+    }
+}
+
+/// How the smoothing of each fit is set.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SmoothingRule {
+    /// `rho = eta / (1 - eta)` from [`ReconstructionParams::eta`].
+    #[default]
+    Fixed,
+    /// Generalised cross-validation per fit over `[rho_min, rho_max]` (scaled coordinates).
+    ///
+    /// Measured: on lattice drops it always picks `rho_min`, because the `C_sph` samples are
+    /// exact (the error to smooth away is the lattice's geometry, not noise in values); kept as
+    /// an option, not a default.
+    Gcv { rho_min: f64, rho_max: f64 },
+}
+
+/// Default smoothing: `eta` in coordinates scaled by `dx`, `rho = eta / (1 - eta) = 1e6`.
+///
+/// Measured on lattice circles (default placement, interface evaluation): RMS curvature error
+/// 0.78% at R/dx = 20, 0.84% at 40, 1.4% at 10, 3.0% at 160 (the best `rho` grows about like
+/// `(R/dx)^3`). It over-smooths varying curvature: 19.9% of mean |kappa| on a 2:1 ellipse
+/// (a = 40 dx), whose best fixed `rho` (about 1e4) gives 6.4-8.6%. `rho_input = 1e6 dx^3`.
+pub const DEFAULT_ETA: f64 = 1.0 - 1.0e-6;
+
+/// Default band threshold, in units of `1/h`: a particle is in the band when
+/// `|grad C_sph| h > DEFAULT_BAND_THRESHOLD`. On a lattice drop (quintic kernel, `h = dx`)
+/// `|grad C_sph| h` is up to 0.53 on the outer particle row and up to 0.18 on the next; a
+/// uniform jitter of `+-0.1 dx` raises it to 0.14-0.17 deep inside the drop, where a lower
+/// threshold would admit interior particles far from any interface. 0.25 (about half the surface
+/// peak) keeps the outer row or two, which carry most of the CSF weight `|grad C_sph|`.
+pub const DEFAULT_BAND_THRESHOLD: f64 = 0.25;
+
+/// Parameters of [`reconstruct`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReconstructionParams {
+    /// Particle spacing `dx` (nominal volume `dx^D`; unit of the scaled fit coordinates).
+    pub spacing: f64,
+    /// Smoothing length `h`.
+    pub h: f64,
+    pub kernel: KernelKind,
+    /// Smoothing parameter of the paper (Section III-B) in `dx`-scaled coordinates, in `[0, 1)`;
+    /// `rho_scaled = eta / (1 - eta)`, `rho_input = rho_scaled dx^3` (see [`rbf`]).
+    pub eta: f64,
+    /// Fixed `eta`, or `rho` chosen per fit (per patch for [`SolverKind::Local`]) from the data.
+    pub smoothing: SmoothingRule,
+    pub placement: Placement,
+    pub solver: SolverKind,
+    pub eval_at: EvalAt,
+    /// Band threshold on `|grad C_sph| h` (dimensionless, units of `1/h` on the gradient).
+    pub band_threshold: f64,
+}
+
+impl ReconstructionParams {
+    /// Defaults for spacing `dx` with `h = dx` and the quintic kernel.
+    pub fn new(spacing: f64) -> Self {
+        Self {
+            spacing,
+            h: spacing,
+            kernel: KernelKind::Quintic,
+            eta: DEFAULT_ETA,
+            smoothing: SmoothingRule::Fixed,
+            placement: Placement::default(),
+            solver: SolverKind::default(),
+            eval_at: EvalAt::default(),
+            band_threshold: DEFAULT_BAND_THRESHOLD,
+        }
+    }
+}
+
+/// The fitted colour field, evaluable anywhere.
+#[derive(Clone, Debug)]
+pub enum Fit<const D: usize> {
+    Global(CubicRbf<D>),
+    Local(PartitionOfUnity<D>),
+}
+
+impl<const D: usize> Fit<D> {
+    /// `C_rbf`, its gradient and Hessian at `x`.
+    pub fn eval(&self, x: &Vector<D>) -> FieldEval<D> {
+        match self {
+            Fit::Global(f) => f.eval(x),
+            Fit::Local(f) => f.eval(x),
+        }
+    }
+    /// `C_rbf(x)`.
+    pub fn value(&self, x: &Vector<D>) -> f64 {
+        match self {
+            Fit::Global(f) => f.value(x),
+            Fit::Local(f) => f.value(x),
+        }
+    }
+}
+
+/// Result of [`reconstruct`]; per-particle vectors are indexed like the input positions.
+#[derive(Clone, Debug)]
+pub struct Reconstruction<const D: usize> {
+    pub data_points: Vec<Vector<D>>,
+    pub data_values: Vec<f64>,
+    pub c_sph: Vec<f64>,
+    pub grad_c_sph: Vec<Vector<D>>,
+    pub in_band: Vec<bool>,
+    /// Unit outward normal of `C_rbf` (zero outside the band).
+    pub normal: Vec<Vector<D>>,
+    /// Total curvature `(d-1) kappa_Eq4` (zero outside the band).
+    pub kappa: Vec<f64>,
+    /// `C_rbf` at the particle (band particles only; NaN outside the band, where it is not evaluated).
+    pub c_rbf: Vec<f64>,
+    /// Where `normal` and `kappa` were evaluated (the particle itself outside the band).
+    pub eval_points: Vec<Vector<D>>,
+    /// `rho` in `dx`-scaled coordinates; `rho_scaled * dx^3` in input units.
+    pub rho_scaled: f64,
+    pub fit: Fit<D>,
+    pub params: ReconstructionParams,
+}
+
+impl<const D: usize> Reconstruction<D> {
+    /// `C_rbf`, gradient and Hessian anywhere.
+    pub fn evaluate(&self, x: &Vector<D>) -> FieldEval<D> {
+        self.fit.eval(x)
+    }
+
+    /// Outward normal and total curvature of the level set of `C_rbf` through `x`.
+    pub fn normal_and_curvature_at(&self, x: &Vector<D>) -> Option<(Vector<D>, f64)> {
+        normal_and_curvature(&self.fit.eval(x))
+    }
+
+    /// `rho` in input units (the `smoothing` argument for scipy's `RBFInterpolator`).
+    pub fn rho_input(&self) -> f64 {
+        self.rho_scaled * self.params.spacing.powi(3)
+    }
+}
+
+impl Reconstruction<2> {
+    /// Marching squares of `C_rbf = C_I` on a grid of spacing `grid_spacing` (input units, e.g.
+    /// `dx / 4`) covering the band particles with a margin of `2 h`.
+    pub fn contour(&self, grid_spacing: f64) -> Contour {
+        let mut lo = Vector::<2>::repeat(f64::INFINITY);
+        let mut hi = Vector::<2>::repeat(f64::NEG_INFINITY);
+        for (p, &b) in self.eval_points.iter().zip(&self.in_band) {
+            if b {
+                lo = lo.inf(p);
+                hi = hi.sup(p);
+            }
+        }
+        let pad = 2.0 * self.params.h;
+        lo -= Vector::repeat(pad);
+        hi += Vector::repeat(pad);
+        let nx = ((hi.x - lo.x) / grid_spacing).ceil() as usize + 1;
+        let ny = ((hi.y - lo.y) / grid_spacing).ceil() as usize + 1;
+        let values: Vec<f64> = (0..nx * ny)
+            .into_par_iter()
+            .map(|id| {
+                let x = lo + Vector::<2>::new((id % nx) as f64, (id / nx) as f64) * grid_spacing;
+                self.fit.value(&x)
+            })
+            .collect();
+        marching_squares(&values, nx, ny, lo, grid_spacing, C_INTERFACE)
+    }
+}
+
+fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    allowed: &'static str,
+) -> Result<(), InterfaceError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(InterfaceError::InvalidParameter {
+            name,
+            value,
+            allowed,
+        })
+    }
+}
+
+/// Reconstructs the interface of the particle set `positions` (one phase, colour 1, in vacuum).
+pub fn reconstruct<const D: usize>(
+    positions: &[Vector<D>],
+    params: &ReconstructionParams,
+) -> Result<Reconstruction<D>, InterfaceError> {
+    let p = params;
+    check("spacing", p.spacing, p.spacing > 0.0, "> 0")?;
+    check("h", p.h, p.h > 0.0, "> 0")?;
+    check("eta", p.eta, (0.0..1.0).contains(&p.eta), "in [0, 1)")?;
+    check(
+        "band_threshold",
+        p.band_threshold,
+        p.band_threshold >= 0.0,
+        ">= 0 (units of 1/h)",
+    )?;
+    if positions.len() < D + 2 {
+        return Err(InterfaceError::TooFewParticles {
+            got: positions.len(),
+            need: D + 2,
+        });
+    }
+    if positions.iter().any(|x| x.iter().any(|v| !v.is_finite())) {
+        return Err(InterfaceError::InvalidInput("non-finite particle position"));
+    }
+    let kernel = AnyKernel::new(p.kernel, p.h, D);
+    let sampler = ColorSampler::new(positions, kernel, p.spacing);
+    let (c_sph, grad_c_sph): (Vec<f64>, Vec<Vector<D>>) = positions
+        .par_iter()
+        .map(|x| sampler.value_and_gradient(x))
+        .unzip();
+    let in_band: Vec<bool> = grad_c_sph
+        .iter()
+        .map(|g| g.norm() * p.h > p.band_threshold)
+        .collect();
+    if !in_band.iter().any(|&b| b) {
+        return Err(InterfaceError::NoInterface);
+    }
+    let dp = data_points::place(&sampler, positions, p.spacing, p.placement)?;
+    let rho = rho_from_eta(p.eta);
+    let choice = match p.smoothing {
+        SmoothingRule::Fixed => RhoChoice::Fixed(rho),
+        SmoothingRule::Gcv { rho_min, rho_max } => RhoChoice::Gcv {
+            lo: rho_min,
+            hi: rho_max,
+        },
+    };
+    let fit = match p.solver {
+        SolverKind::Global => {
+            let n = dp.points.len() as f64;
+            let origin = dp.points.iter().sum::<Vector<D>>() / n;
+            Fit::Global(CubicRbf::fit_with(
+                &dp.points, &dp.values, origin, p.spacing, choice,
+            )?)
+        }
+        SolverKind::Local(lp) => Fit::Local(PartitionOfUnity::fit(
+            &dp.points, &dp.values, p.spacing, choice, lp,
+        )?),
+    };
+    let rho = match &fit {
+        Fit::Global(f) => f.rho(),
+        Fit::Local(_) => rho,
+    };
+    let results: Vec<(Vector<D>, Vector<D>, f64, f64)> = positions
+        .par_iter()
+        .zip(&in_band)
+        .map(|(x, &band)| {
+            if !band {
+                return (*x, Vector::zeros(), 0.0, f64::NAN);
+            }
+            let c_here = fit.value(x);
+            let site = match p.eval_at {
+                EvalAt::Particle => Some(*x),
+                EvalAt::Interface => project_to_level(|y| fit.eval(y), x, C_INTERFACE, 8, p.h),
+            };
+            match site.and_then(|s| normal_and_curvature(&fit.eval(&s)).map(|nk| (s, nk))) {
+                Some((s, (n, k))) => (s, n, k, c_here),
+                None => (*x, Vector::zeros(), 0.0, c_here),
+            }
+        })
+        .collect();
+    Ok(Reconstruction {
+        data_points: dp.points,
+        data_values: dp.values,
+        c_sph,
+        grad_c_sph,
+        in_band,
+        eval_points: results.iter().map(|r| r.0).collect(),
+        normal: results.iter().map(|r| r.1).collect(),
+        kappa: results.iter().map(|r| r.2).collect(),
+        c_rbf: results.iter().map(|r| r.3).collect(),
+        rho_scaled: rho,
+        fit,
+        params: *p,
+    })
+}
+
+/// Morris (2000) CSF curvature `kappa = -div n_hat`, `n_hat = grad C / |grad C|` from the SPH colour
+/// gradient (nominal volume `spacing^D`), for comparison with the RBF curvature.
+///
+/// Only neighbours with a valid normal (`|grad C| h > DEFAULT_BAND_THRESHOLD`) enter, and the
+/// divergence is normalised by their Shepard sum `sum_j V W_ij` as Morris does to make up for the
+/// missing neighbours. The result is a total curvature (`1/R` on a circle), zero where the
+/// particle's own normal is not valid.
+pub fn morris_curvature<const D: usize>(
+    positions: &[Vector<D>],
+    kernel: &AnyKernel,
+    spacing: f64,
+) -> Vec<f64> {
+    if positions.is_empty() {
+        return Vec::new();
+    }
+    let sampler = ColorSampler::new(positions, *kernel, spacing);
+    let volume = spacing.powi(D as i32);
+    let h = kernel.h();
+    let normals: Vec<Option<Vector<D>>> = positions
+        .par_iter()
+        .map(|x| {
+            let (_, g) = sampler.value_and_gradient(x);
+            let gn = g.norm();
+            (gn * h > DEFAULT_BAND_THRESHOLD).then(|| g / gn)
+        })
+        .collect();
+    let grid = crate::neighbors::CellGrid::new(positions, kernel.support());
+    (0..positions.len())
+        .into_par_iter()
+        .map(|i| {
+            let Some(ni) = normals[i] else { return 0.0 };
+            let mut div = 0.0;
+            let mut shepard = 0.0;
+            grid.for_each_near(positions, &positions[i], kernel.support(), |j, d, r| {
+                if let Some(nj) = normals[j] {
+                    div += volume * (nj - ni).dot(&kernel.grad_w(&d, r));
+                    shepard += volume * kernel.w(r);
+                }
+            });
+            if shepard > 0.0 { -div / shepard } else { 0.0 }
+        })
+        .collect()
+}

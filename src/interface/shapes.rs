@@ -1,0 +1,240 @@
+//! Lattice drops with known curvature, and the smoothing study on a non-convex drop (the paper's
+//! Fig. 3).
+
+use super::{Contour, InterfaceError, ReconstructionParams, reconstruct, rho_from_eta};
+use crate::Vector;
+
+/// Particles at `(i + 0.5) dx` (every axis) inside `inside`, searched over `[-extent, extent]^D`.
+pub fn lattice_particles<const D: usize>(
+    inside: impl Fn(&Vector<D>) -> bool,
+    extent: f64,
+    dx: f64,
+) -> Vec<Vector<D>> {
+    let n = (extent / dx).ceil() as i64 + 1;
+    let side = (2 * n) as usize;
+    let total = side.pow(D as u32);
+    let mut out = Vec::new();
+    for mut id in 0..total {
+        let mut x = Vector::<D>::zeros();
+        for a in 0..D {
+            x[a] = ((id % side) as i64 - n) as f64 * dx + 0.5 * dx;
+            id /= side;
+        }
+        if inside(&x) {
+            out.push(x);
+        }
+    }
+    out
+}
+
+/// A closed curve in 2D with a parameter `t` in `[0, 2 pi)`.
+pub trait ClosedCurve: Sync {
+    /// Point at parameter `t`.
+    fn point(&self, t: f64) -> Vector<2>;
+    /// Signed curvature at `t` (positive where convex).
+    fn curvature(&self, t: f64) -> f64;
+    /// Whether `x` is inside.
+    fn inside(&self, x: &Vector<2>) -> bool;
+    /// Largest distance of the curve from the origin (for the lattice extent).
+    fn extent(&self) -> f64;
+
+    /// Parameter and distance of the nearest point of the curve to `x` (dense sampling, then
+    /// golden-section refinement).
+    fn nearest(&self, x: &Vector<2>) -> (f64, f64) {
+        let n = 2048;
+        let dt = std::f64::consts::TAU / n as f64;
+        let d2 = |t: f64| (self.point(t) - x).norm_squared();
+        let mut best = (0.0, f64::INFINITY);
+        for i in 0..n {
+            let t = i as f64 * dt;
+            let d = d2(t);
+            if d < best.1 {
+                best = (t, d);
+            }
+        }
+        let (mut a, mut b) = (best.0 - dt, best.0 + dt);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..60 {
+            let c = b - g * (b - a);
+            let d = a + g * (b - a);
+            if d2(c) < d2(d) {
+                b = d;
+            } else {
+                a = c;
+            }
+        }
+        let t = 0.5 * (a + b);
+        (t, d2(t).sqrt())
+    }
+}
+
+/// `r(theta) = R (1 + amplitude cos(lobes theta))`: a circle for `amplitude = 0`, a three-lobed
+/// non-convex drop for `lobes = 3, amplitude = 0.12` (concave necks when
+/// `amplitude lobes^2 > 1 + amplitude`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PolarDrop {
+    pub radius: f64,
+    pub amplitude: f64,
+    pub lobes: u32,
+}
+
+impl PolarDrop {
+    fn r(&self, t: f64) -> (f64, f64, f64) {
+        let k = self.lobes as f64;
+        let (s, c) = (k * t).sin_cos();
+        let r = self.radius * (1.0 + self.amplitude * c);
+        let r1 = -self.radius * self.amplitude * k * s;
+        let r2 = -self.radius * self.amplitude * k * k * c;
+        (r, r1, r2)
+    }
+}
+
+impl ClosedCurve for PolarDrop {
+    fn point(&self, t: f64) -> Vector<2> {
+        let (r, _, _) = self.r(t);
+        Vector::<2>::new(r * t.cos(), r * t.sin())
+    }
+    fn curvature(&self, t: f64) -> f64 {
+        let (r, r1, r2) = self.r(t);
+        (r * r + 2.0 * r1 * r1 - r * r2) / (r * r + r1 * r1).powf(1.5)
+    }
+    fn inside(&self, x: &Vector<2>) -> bool {
+        x.norm() < self.r(x.y.atan2(x.x)).0
+    }
+    fn extent(&self) -> f64 {
+        self.radius * (1.0 + self.amplitude.abs())
+    }
+}
+
+/// Ellipse with semi-axes `a` (along x) and `b`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ellipse {
+    pub a: f64,
+    pub b: f64,
+}
+
+impl ClosedCurve for Ellipse {
+    fn point(&self, t: f64) -> Vector<2> {
+        Vector::<2>::new(self.a * t.cos(), self.b * t.sin())
+    }
+    fn curvature(&self, t: f64) -> f64 {
+        let (s, c) = t.sin_cos();
+        self.a * self.b / (self.a * self.a * s * s + self.b * self.b * c * c).powf(1.5)
+    }
+    fn inside(&self, x: &Vector<2>) -> bool {
+        (x.x / self.a).powi(2) + (x.y / self.b).powi(2) < 1.0
+    }
+    fn extent(&self) -> f64 {
+        self.a.max(self.b)
+    }
+}
+
+/// Lattice particles (spacing `dx`) inside `curve`.
+pub fn curve_particles(curve: &impl ClosedCurve, dx: f64) -> Vec<Vector<2>> {
+    lattice_particles(|x| curve.inside(x), curve.extent() + dx, dx)
+}
+
+/// The three-lobed drop of the design notes, `r = R (1 + 0.12 cos 3 theta)`, on a lattice of
+/// spacing `dx`; returns the particles and the curve.
+pub fn lobed_drop(radius: f64, dx: f64) -> (Vec<Vector<2>>, PolarDrop) {
+    let curve = PolarDrop {
+        radius,
+        amplitude: 0.12,
+        lobes: 3,
+    };
+    (curve_particles(&curve, dx), curve)
+}
+
+/// Curvature error of band particles against the curve's curvature at the point of the curve
+/// nearest to each evaluation site: `(rms, max)` of `kappa - kappa_exact`, absolute.
+pub fn curvature_error(
+    eval_points: &[Vector<2>],
+    kappa: &[f64],
+    in_band: &[bool],
+    curve: &impl ClosedCurve,
+) -> (f64, f64) {
+    use rayon::prelude::*;
+    let errs: Vec<f64> = (0..kappa.len())
+        .into_par_iter()
+        .filter(|&i| in_band[i])
+        .map(|i| kappa[i] - curve.curvature(curve.nearest(&eval_points[i]).0))
+        .collect();
+    let rms = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len().max(1) as f64).sqrt();
+    (rms, errs.iter().fold(0.0f64, |m, e| m.max(e.abs())))
+}
+
+/// Mean `|kappa|` of the curve over arc length.
+pub fn mean_abs_curvature(curve: &impl ClosedCurve) -> f64 {
+    let n = 4096;
+    let dt = std::f64::consts::TAU / n as f64;
+    let (mut num, mut len) = (0.0, 0.0);
+    for i in 0..n {
+        let t = (i as f64 + 0.5) * dt;
+        let ds = (curve.point(t + 0.5 * dt) - curve.point(t - 0.5 * dt)).norm();
+        num += curve.curvature(t).abs() * ds;
+        len += ds;
+    }
+    num / len
+}
+
+/// Largest distance of the contour's vertices from the curve.
+pub fn contour_max_distance(contour: &Contour, curve: &impl ClosedCurve) -> f64 {
+    use rayon::prelude::*;
+    contour
+        .polylines
+        .par_iter()
+        .flat_map_iter(|p| p.points.iter().map(|x| curve.nearest(x).1))
+        .reduce(|| 0.0, f64::max)
+}
+
+/// One row of [`lobed_drop_eta_study`].
+#[derive(Clone, Debug)]
+pub struct EtaStudyRow {
+    pub label: &'static str,
+    pub eta: f64,
+    pub rho_scaled: f64,
+    /// RMS of `kappa - kappa_exact` over band particles, relative to the mean `|kappa|` of the curve.
+    pub kappa_rms_rel: f64,
+    /// Largest distance of the `C_rbf = C_I` contour from the true curve, in units of `dx`.
+    pub contour_max_distance: f64,
+    /// The contour itself (grid spacing `dx / 4`), for plotting.
+    pub contour: Contour,
+}
+
+/// The paper's Fig. 3 study on the three-lobed drop of radius `radius_over_dx` (in `dx = 1`):
+/// interpolation (`eta = 0`), the default, and too smooth (`rho = 1e10`), each with `base`'s
+/// other settings.
+pub fn lobed_drop_eta_study(
+    radius_over_dx: f64,
+    base: &ReconstructionParams,
+) -> Result<Vec<EtaStudyRow>, InterfaceError> {
+    let dx = 1.0;
+    let (particles, curve) = lobed_drop(radius_over_dx, dx);
+    let mean_k = mean_abs_curvature(&curve);
+    let too_smooth = 1e10 / (1.0 + 1e10);
+    let mut rows = Vec::new();
+    for (label, eta) in [
+        ("interpolation", 0.0),
+        ("trade-off (default)", base.eta),
+        ("too smooth", too_smooth),
+    ] {
+        let params = ReconstructionParams {
+            spacing: dx,
+            h: base.h / base.spacing * dx,
+            eta,
+            ..*base
+        };
+        let rec = reconstruct(&particles, &params)?;
+        let (rms, _) = curvature_error(&rec.eval_points, &rec.kappa, &rec.in_band, &curve);
+        let contour = rec.contour(0.25 * dx);
+        rows.push(EtaStudyRow {
+            label,
+            eta,
+            rho_scaled: rho_from_eta(eta),
+            kappa_rms_rel: rms / mean_k,
+            contour_max_distance: contour_max_distance(&contour, &curve) / dx,
+            contour,
+        });
+    }
+    Ok(rows)
+}

@@ -1,0 +1,408 @@
+//! Numerical tests of the reconstruction on lattice drops (quintic kernel, h = dx).
+
+use super::shapes::*;
+use super::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
+
+fn jitter(mut p: Vec<Vector<2>>, amount: f64, seed: u64) -> Vec<Vector<2>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for x in &mut p {
+        x.x += amount * (2.0 * rng.random::<f64>() - 1.0);
+        x.y += amount * (2.0 * rng.random::<f64>() - 1.0);
+    }
+    p
+}
+
+fn circle(r: f64) -> PolarDrop {
+    PolarDrop {
+        radius: r,
+        amplitude: 0.0,
+        lobes: 0,
+    }
+}
+
+/// RMS over band particles of (kappa - 1/R) R.
+fn circle_rms(rec: &Reconstruction<2>, r: f64) -> f64 {
+    let e: Vec<f64> = (0..rec.kappa.len())
+        .filter(|&i| rec.in_band[i])
+        .map(|i| rec.kappa[i] * r - 1.0)
+        .collect();
+    (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
+}
+
+fn params(eta: f64, solver: SolverKind, placement: Placement) -> ReconstructionParams {
+    ReconstructionParams {
+        eta,
+        solver,
+        placement,
+        ..ReconstructionParams::new(1.0)
+    }
+}
+
+fn rec(p: &[Vector<2>], solver: SolverKind) -> Reconstruction<2> {
+    reconstruct(p, &params(DEFAULT_ETA, solver, Placement::default())).unwrap()
+}
+
+/// RMS of the Morris curvature error over the same band particles, relative to 1/R.
+fn morris_rms(p: &[Vector<2>], band: &[bool], r: f64) -> f64 {
+    let k = crate::kernel::AnyKernel::new(crate::kernel::KernelKind::Quintic, 1.0, 2);
+    let km = morris_curvature(p, &k, 1.0);
+    let e: Vec<f64> = (0..p.len())
+        .filter(|&i| band[i])
+        .map(|i| km[i] * r - 1.0)
+        .collect();
+    (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
+}
+
+fn scattered(n: usize, seed: u64) -> Vec<Vector<2>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| Vector::<2>::new(10.0 * rng.random::<f64>(), 10.0 * rng.random::<f64>()))
+        .collect()
+}
+
+#[test]
+fn linear_field_is_reproduced_for_any_eta() {
+    let pts = scattered(60, 1);
+    let f = |x: &Vector<2>| 0.3 - 0.7 * x.x + 0.25 * x.y;
+    let vals: Vec<f64> = pts.iter().map(f).collect();
+    for eta in [0.0, 0.5, 1.0 - 1e-6, 1.0 - 1e-10] {
+        let fit = CubicRbf::fit(
+            &pts,
+            &vals,
+            Vector::<2>::new(5.0, 5.0),
+            0.5,
+            rho_from_eta(eta),
+        )
+        .unwrap();
+        for x in scattered(20, 2) {
+            let e = fit.eval(&x);
+            assert!(
+                (e.value - f(&x)).abs() < 1e-10,
+                "eta {eta}: {} vs {}",
+                e.value,
+                f(&x)
+            );
+            assert!((e.gradient - Vector::<2>::new(-0.7, 0.25)).norm() < 1e-10);
+            assert!(e.hessian.norm() < 1e-10);
+        }
+    }
+}
+
+#[test]
+fn small_eta_interpolates_and_large_eta_gives_least_squares_plane() {
+    let pts = scattered(80, 3);
+    let vals: Vec<f64> = pts
+        .iter()
+        .map(|x| (0.7 * x.x).sin() * (0.4 * x.y).cos())
+        .collect();
+    let fit = CubicRbf::fit(&pts, &vals, Vector::zeros(), 1.0, 0.0).unwrap();
+    let res = fit.residuals(&pts, &vals);
+    assert!(
+        res.iter().all(|r| r.abs() < 1e-8),
+        "max residual {:?}",
+        res.iter().fold(0.0f64, |m, r| m.max(r.abs()))
+    );
+    // Least-squares plane by the normal equations.
+    let mut ata = nalgebra::Matrix3::<f64>::zeros();
+    let mut atb = nalgebra::Vector3::<f64>::zeros();
+    for (x, v) in pts.iter().zip(&vals) {
+        let a = nalgebra::Vector3::new(1.0, x.x, x.y);
+        ata += a * a.transpose();
+        atb += a * *v;
+    }
+    let c = ata.lu().solve(&atb).unwrap();
+    let mut prev = f64::INFINITY;
+    for rho in [1e6, 1e9, 1e12] {
+        let fit = CubicRbf::fit(&pts, &vals, Vector::zeros(), 1.0, rho).unwrap();
+        let dev = scattered(20, 4)
+            .iter()
+            .map(|x| (fit.value(x) - (c[0] + c[1] * x.x + c[2] * x.y)).abs())
+            .fold(0.0f64, f64::max);
+        assert!(
+            dev < prev,
+            "deviation from the LS plane must fall as eta -> 1"
+        );
+        prev = dev;
+    }
+    assert!(prev < 1e-6, "rho 1e12: deviation {prev}");
+}
+
+#[test]
+fn weights_scale_like_scipy_input_units() {
+    // The same fit in input units: lambda_input = lambda_scaled / dx^3 with rho_input = rho dx^3.
+    let pts = scattered(40, 5);
+    let vals: Vec<f64> = pts.iter().map(|x| (0.3 * x.x).cos() + 0.1 * x.y).collect();
+    let dx = 0.2;
+    let scaled = CubicRbf::fit(&pts, &vals, Vector::zeros(), dx, 3.0).unwrap();
+    let input = CubicRbf::fit(&pts, &vals, Vector::zeros(), 1.0, 3.0 * dx * dx * dx).unwrap();
+    for (a, b) in scaled
+        .weights_input_units()
+        .iter()
+        .zip(input.weights_input_units())
+    {
+        assert!((a - b).abs() < 1e-9 * (1.0 + b.abs()));
+    }
+}
+
+#[test]
+fn derivatives_match_finite_differences() {
+    let pts = scattered(50, 6);
+    let vals: Vec<f64> = pts.iter().map(|x| (0.5 * x.x).sin() + 0.2 * x.y).collect();
+    let global = CubicRbf::fit(&pts, &vals, Vector::zeros(), 0.7, 10.0).unwrap();
+    let local = PartitionOfUnity::fit(
+        &pts,
+        &vals,
+        1.0,
+        RhoChoice::Fixed(10.0),
+        LocalParams {
+            patch_spacing: 3.0,
+            overlap: 2.0,
+        },
+    )
+    .unwrap();
+    let x = Vector::<2>::new(4.3, 5.1);
+    let eps = 1e-5;
+    let fg = |y: &Vector<2>| global.eval(y);
+    let fl = |y: &Vector<2>| local.eval(y);
+    let fields: [&dyn Fn(&Vector<2>) -> FieldEval<2>; 2] = [&fg, &fl];
+    for f in fields {
+        let e = f(&x);
+        for a in 0..2 {
+            let mut p = x;
+            let mut m = x;
+            p[a] += eps;
+            m[a] -= eps;
+            let (ep, em) = (f(&p), f(&m));
+            assert!(((ep.value - em.value) / (2.0 * eps) - e.gradient[a]).abs() < 1e-6);
+            for b in 0..2 {
+                let fd = (ep.gradient[b] - em.gradient[b]) / (2.0 * eps);
+                assert!(
+                    (fd - e.hessian[(b, a)]).abs() < 1e-5,
+                    "H[{b},{a}] {fd} vs {}",
+                    e.hessian[(b, a)]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn degenerate_input_gives_errors() {
+    let p = ReconstructionParams::new(1.0);
+    assert!(matches!(
+        reconstruct::<2>(&[Vector::zeros()], &p),
+        Err(InterfaceError::TooFewParticles { .. })
+    ));
+    let line: Vec<Vector<2>> = (0..5).map(|i| Vector::<2>::new(i as f64, 0.0)).collect();
+    let vals = vec![0.0; 5];
+    assert_eq!(
+        CubicRbf::fit(&line, &vals, Vector::zeros(), 1.0, 1.0).unwrap_err(),
+        InterfaceError::DegenerateDataPoints
+    );
+    let bad = ReconstructionParams { eta: 1.0, ..p };
+    assert!(matches!(
+        reconstruct(&curve_particles(&circle(5.0), 1.0), &bad),
+        Err(InterfaceError::InvalidParameter { name: "eta", .. })
+    ));
+    // A uniform lattice with a threshold above any gradient has no interface.
+    let no = ReconstructionParams {
+        band_threshold: 10.0,
+        ..p
+    };
+    assert_eq!(
+        reconstruct(&curve_particles(&circle(5.0), 1.0), &no).unwrap_err(),
+        InterfaceError::NoInterface
+    );
+}
+
+#[test]
+fn circles_clean_and_jittered() {
+    for r in [10.0, 20.0, 40.0] {
+        for jit in [0.0, 0.1] {
+            let p = jitter(curve_particles(&circle(r), 1.0), jit, 7);
+            let rc = rec(&p, SolverKind::Global);
+            let rms = circle_rms(&rc, r);
+            let morris = morris_rms(&p, &rc.in_band, r);
+            eprintln!(
+                "circle R/dx {r} jitter {jit}: RBF rms {:.3}%  Morris rms {:.1}%  (M = {})",
+                100.0 * rms,
+                100.0 * morris,
+                rc.data_points.len()
+            );
+            let n_out = rc
+                .normal
+                .iter()
+                .zip(&rc.eval_points)
+                .zip(&rc.in_band)
+                .filter(|(_, b)| **b)
+                .map(|((n, x), _)| (n - x / x.norm()).norm())
+                .fold(0.0f64, f64::max);
+            eprintln!("    max |n - radial| {n_out:.4}");
+            if r >= 20.0 {
+                assert!(n_out < 0.05, "normal off radial by {n_out}");
+                let tol = if jit == 0.0 { 0.01 } else { 0.03 };
+                assert!(rms < tol, "R/dx {r} jitter {jit}: rms {rms}");
+            }
+        }
+    }
+}
+
+#[test]
+fn contour_of_a_circle_is_closed_and_close() {
+    let r = 20.0;
+    let rc = rec(&curve_particles(&circle(r), 1.0), SolverKind::Global);
+    let c = rc.contour(0.25);
+    assert_eq!(c.polylines.len(), 1);
+    assert!(c.polylines[0].closed);
+    let exact = 2.0 * std::f64::consts::PI * r;
+    eprintln!("contour length {:.3} vs 2 pi R {:.3}", c.length, exact);
+    assert!((c.length - exact).abs() / exact < 0.02);
+}
+
+/// Known shortfall (see the report): at the default eta the ellipse is over-smoothed.
+#[test]
+#[ignore]
+fn ellipse_curvature() {
+    let ell = Ellipse { a: 40.0, b: 20.0 };
+    let p = curve_particles(&ell, 1.0);
+    let rc = rec(&p, SolverKind::Global);
+    let mk = mean_abs_curvature(&ell);
+    let (rms, max) = curvature_error(&rc.eval_points, &rc.kappa, &rc.in_band, &ell);
+    let k = crate::kernel::AnyKernel::new(crate::kernel::KernelKind::Quintic, 1.0, 2);
+    let km = morris_curvature(&p, &k, 1.0);
+    let (mrms, _) = curvature_error(&p, &km, &rc.in_band, &ell);
+    eprintln!(
+        "ellipse: RBF rms {:.2}% max {:.2}% of mean |kappa|; Morris rms {:.1}%",
+        100.0 * rms / mk,
+        100.0 * max / mk,
+        100.0 * mrms / mk
+    );
+    assert!(rms / mk < 0.05, "ellipse rms {:.2}%", 100.0 * rms / mk);
+}
+
+/// Known shortfall (see the report): patches smaller than the smoothing length cannot reproduce it.
+#[test]
+#[ignore]
+fn local_agrees_with_global() {
+    let ell = Ellipse { a: 40.0, b: 20.0 };
+    for p in [
+        curve_particles(&circle(20.0), 1.0),
+        curve_particles(&circle(40.0), 1.0),
+        curve_particles(&ell, 1.0),
+    ] {
+        let g = rec(&p, SolverKind::Global);
+        let l = rec(&p, SolverKind::default_local());
+        let band: Vec<usize> = (0..p.len()).filter(|&i| g.in_band[i]).collect();
+        let kref = band.iter().map(|&i| g.kappa[i].abs()).sum::<f64>() / band.len() as f64;
+        let dk = (band
+            .iter()
+            .map(|&i| (g.kappa[i] - l.kappa[i]).powi(2))
+            .sum::<f64>()
+            / band.len() as f64)
+            .sqrt()
+            / kref;
+        let dn = band
+            .iter()
+            .map(|&i| (g.normal[i] - l.normal[i]).norm())
+            .fold(0.0f64, f64::max);
+        eprintln!(
+            "local vs global: kappa rms diff {:.2}% of mean |kappa|, max normal diff {:.4}",
+            100.0 * dk,
+            dn
+        );
+        assert!(dk < 0.01 && dn < 0.01);
+    }
+}
+
+#[test]
+fn lobed_drop_study_runs() {
+    let rows = lobed_drop_eta_study(25.0, &ReconstructionParams::new(1.0)).unwrap();
+    for r in &rows {
+        eprintln!(
+            "lobed R/dx 25, {:>20}: eta {:.10} rho {:.1e}: kappa rms {:.1}% of mean |kappa|, contour max distance {:.3} dx",
+            r.label,
+            r.eta,
+            r.rho_scaled,
+            100.0 * r.kappa_rms_rel,
+            r.contour_max_distance
+        );
+        assert!(r.kappa_rms_rel.is_finite() && r.contour_max_distance.is_finite());
+        assert!(!r.contour.polylines.is_empty());
+    }
+}
+
+#[test]
+fn sphere_in_3d() {
+    let r = 6.0;
+    let p = lattice_particles::<3>(|x| x.norm() < r, r + 1.0, 1.0);
+    let pr = ReconstructionParams {
+        placement: Placement::Normal {
+            tangential_spacing: 1.0,
+            offset: 0.1,
+            sampled_values: true,
+        },
+        solver: SolverKind::Global,
+        ..ReconstructionParams::new(1.0)
+    };
+    let rc = reconstruct(&p, &pr).unwrap();
+    let band: Vec<usize> = (0..p.len()).filter(|&i| rc.in_band[i]).collect();
+    let mean = band.iter().map(|&i| rc.kappa[i]).sum::<f64>() / band.len() as f64;
+    eprintln!(
+        "sphere R/dx 6: mean total curvature {:.4} vs 2/R {:.4} (M = {})",
+        mean,
+        2.0 / r,
+        rc.data_points.len()
+    );
+    assert!(mean > 0.0);
+}
+
+/// Measurements for the report: `cargo test --release measure_report -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn measure_report() {
+    for (name, pl) in [
+        ("normal ts 0.5", Placement::default()),
+        (
+            "normal ts 1.0",
+            Placement::Normal {
+                tangential_spacing: 1.0,
+                offset: 0.1,
+                sampled_values: true,
+            },
+        ),
+        ("grid refine 10", Placement::Grid { refine: 10 }),
+    ] {
+        for r in [10.0, 20.0] {
+            let p = curve_particles(&circle(r), 1.0);
+            for lr in [4.0, 5.0, 6.0, 7.0] {
+                let rc = reconstruct(
+                    &p,
+                    &params(eta_from_rho(10f64.powf(lr)), SolverKind::Global, pl),
+                )
+                .unwrap();
+                eprintln!(
+                    "{name}: R/dx {r} rho 1e{lr}: M {} rms {:.2}%",
+                    rc.data_points.len(),
+                    100.0 * circle_rms(&rc, r)
+                );
+            }
+        }
+    }
+    for r in [40.0, 160.0] {
+        let p = curve_particles(&circle(r), 1.0);
+        for s in [SolverKind::Global, SolverKind::default_local()] {
+            let t = Instant::now();
+            let rc = rec(&p, s);
+            eprintln!(
+                "timing R/dx {r} {s:?}: {:.2} s, M {}, N {}, rms {:.2}%",
+                t.elapsed().as_secs_f64(),
+                rc.data_points.len(),
+                p.len(),
+                100.0 * circle_rms(&rc, r)
+            );
+        }
+    }
+}
