@@ -11,12 +11,14 @@ pub mod layout;
 pub mod neighbors;
 pub mod output;
 pub mod particles;
+pub mod plot;
 pub mod projection;
 pub mod run;
 pub mod shifting;
 pub mod solver;
 pub mod sph;
 pub mod surface_tension;
+pub mod validate;
 
 /// A small fixed-size vector of `D` components.
 pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;

@@ -2,8 +2,11 @@
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
+use meniscus::Vector;
 use meniscus::case;
+use meniscus::interface::{EvalAt, ReconstructionParams, SolverKind, reconstruct};
 use meniscus::run::{RunOptions, default_out_dir, run};
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -31,6 +34,71 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Reproduce the paper's test cases: figures, report.md and summary.csv.
+    Validate {
+        /// Which study.
+        #[arg(value_enum)]
+        study: StudyArg,
+        /// Output folder.
+        #[arg(long, default_value = "out/validate")]
+        out: PathBuf,
+        /// Reduced resolution (minutes instead of tens of minutes).
+        #[arg(long)]
+        quick: bool,
+    },
+    /// Reconstruct the interface of a particle set (CSV) and report normals and curvature.
+    Reconstruct {
+        /// Particles: a CSV with a header naming columns x,y (2D) or x,y,z (3D).
+        #[arg(long)]
+        particles: PathBuf,
+        /// Particle spacing dx (the nominal volume is dx^D).
+        #[arg(long)]
+        spacing: f64,
+        /// h / dx.
+        #[arg(long, default_value_t = 1.0)]
+        h_ratio: f64,
+        /// Smoothing eta in dx-scaled coordinates, in [0, 1) (default: the calibrated default).
+        #[arg(long)]
+        eta: Option<f64>,
+        /// RBF solver.
+        #[arg(long, value_enum, default_value_t = SolverArg::Global)]
+        solver: SolverArg,
+        /// Where the curvature is evaluated.
+        #[arg(long, value_enum, default_value_t = AtArg::Interface)]
+        at: AtArg,
+        /// Output CSV, one row per particle.
+        #[arg(long)]
+        out: PathBuf,
+        /// Write the fit's data points here (CSV).
+        #[arg(long)]
+        data_points: Option<PathBuf>,
+        /// Write the fit's summary here (JSON).
+        #[arg(long)]
+        fit_info: Option<PathBuf>,
+        /// Draw particles, data points, interface and curvature-scaled normals (2D).
+        #[arg(long)]
+        png: Option<PathBuf>,
+    },
+}
+
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
+enum StudyArg {
+    Square,
+    Laplace,
+    Currents,
+    All,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SolverArg {
+    Global,
+    Local,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum AtArg {
+    Particle,
+    Interface,
 }
 
 fn main() -> ExitCode {
@@ -47,6 +115,53 @@ fn main() -> ExitCode {
 fn execute(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Run { case, out, quiet } => run_case(&case, out, quiet),
+        Command::Validate { study, out, quick } => validate_cmd(study, &out, quick),
+        Command::Reconstruct {
+            particles,
+            spacing,
+            h_ratio,
+            eta,
+            solver,
+            at,
+            out,
+            data_points,
+            fit_info,
+            png,
+        } => {
+            let (dim, pts) = read_particles(&particles)?;
+            if !(spacing.is_finite() && spacing > 0.0) {
+                bail!("--spacing = {spacing}: must be a number > 0");
+            }
+            if !(h_ratio.is_finite() && h_ratio > 0.5 && h_ratio <= 4.0) {
+                bail!("--h-ratio = {h_ratio}: must be in (0.5, 4]");
+            }
+            let mut params = ReconstructionParams::new(spacing);
+            params.h = h_ratio * spacing;
+            if let Some(e) = eta {
+                if !(e.is_finite() && (0.0..1.0).contains(&e)) {
+                    bail!("--eta = {e}: must be in [0, 1)");
+                }
+                params.eta = e;
+            }
+            params.solver = match solver {
+                SolverArg::Global => SolverKind::Global,
+                SolverArg::Local => SolverKind::default_local(),
+            };
+            params.eval_at = match at {
+                AtArg::Particle => EvalAt::Particle,
+                AtArg::Interface => EvalAt::Interface,
+            };
+            let files = ReconstructFiles {
+                out: &out,
+                data_points: data_points.as_deref(),
+                fit_info: fit_info.as_deref(),
+                png: png.as_deref(),
+            };
+            match dim {
+                2 => reconstruct_cmd::<2>(&pts, &params, &files),
+                _ => reconstruct_cmd::<3>(&pts, &params, &files),
+            }
+        }
     }
 }
 
@@ -100,5 +215,263 @@ fn run_case(path: &Path, out: Option<PathBuf>, quiet: bool) -> Result<()> {
         }
         println!("diagnostics: {}", summary.diagnostics.display());
     }
+    Ok(())
+}
+
+/// Reads particle positions from a CSV with a header naming `x,y` or `x,y,z`.
+fn read_particles(path: &Path) -> Result<(usize, Vec<Vec<f64>>)> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let Some((_, header)) = lines.next() else {
+        bail!("{}: empty file", path.display());
+    };
+    let cols: Vec<String> = header
+        .split(',')
+        .map(|c| c.trim().to_ascii_lowercase())
+        .collect();
+    let find = |name: &str| cols.iter().position(|c| c == name);
+    let (Some(ix), Some(iy)) = (find("x"), find("y")) else {
+        bail!(
+            "{}: line 1: the header must name columns x and y (found: {header})",
+            path.display()
+        );
+    };
+    let iz = find("z");
+    let idx: Vec<usize> = match iz {
+        Some(z) => vec![ix, iy, z],
+        None => vec![ix, iy],
+    };
+    let mut pts = Vec::new();
+    for (n, line) in lines {
+        let fields: Vec<&str> = line.split(',').map(|f| f.trim()).collect();
+        let mut p = Vec::with_capacity(idx.len());
+        for (&k, name) in idx.iter().zip(["x", "y", "z"]) {
+            let Some(f) = fields.get(k) else {
+                bail!("{}: line {}: missing column {name}", path.display(), n + 1);
+            };
+            let v: f64 = f.parse().map_err(|_| {
+                anyhow::anyhow!(
+                    "{}: line {}: {name} = \"{f}\" is not a number",
+                    path.display(),
+                    n + 1
+                )
+            })?;
+            if !v.is_finite() {
+                bail!(
+                    "{}: line {}: {name} = {v} is not finite",
+                    path.display(),
+                    n + 1
+                );
+            }
+            p.push(v);
+        }
+        pts.push(p);
+    }
+    if pts.len() < 8 {
+        bail!(
+            "{}: {} particles: need at least 8",
+            path.display(),
+            pts.len()
+        );
+    }
+    Ok((idx.len(), pts))
+}
+
+struct ReconstructFiles<'a> {
+    out: &'a Path,
+    data_points: Option<&'a Path>,
+    fit_info: Option<&'a Path>,
+    png: Option<&'a Path>,
+}
+
+fn reconstruct_cmd<const D: usize>(
+    raw: &[Vec<f64>],
+    params: &ReconstructionParams,
+    files: &ReconstructFiles,
+) -> Result<()> {
+    use std::fmt::Write as _;
+    let pts: Vec<Vector<D>> = raw
+        .iter()
+        .map(|p| Vector::<D>::from_column_slice(p))
+        .collect();
+    let start = std::time::Instant::now();
+    let rec = reconstruct(&pts, params).context("reconstruction failed")?;
+    let seconds = start.elapsed().as_secs_f64();
+    let axes = ["x", "y", "z"];
+    let mut header: Vec<String> = axes[..D].iter().map(|s| s.to_string()).collect();
+    header.extend(["c_sph".into(), "c_rbf".into()]);
+    header.extend(axes[..D].iter().map(|a| format!("n{a}")));
+    header.extend(["kappa".into(), "band".into()]);
+    let mut s = header.join(",") + "\n";
+    for (i, x) in pts.iter().enumerate() {
+        let band = rec.in_band[i];
+        let c_rbf = if band { rec.c_rbf[i] } else { rec.fit.value(x) };
+        let mut row: Vec<String> = (0..D).map(|a| format!("{:e}", x[a])).collect();
+        row.push(format!("{:e}", rec.c_sph[i]));
+        row.push(format!("{c_rbf:e}"));
+        row.extend((0..D).map(|a| format!("{:e}", rec.normal[i][a])));
+        row.push(format!("{:e}", rec.kappa[i]));
+        row.push(if band { "1".into() } else { "0".into() });
+        let _ = writeln!(s, "{}", row.join(","));
+    }
+    std::fs::write(files.out, s)
+        .with_context(|| format!("cannot write {}", files.out.display()))?;
+    if let Some(path) = files.data_points {
+        let mut s = axes[..D].join(",") + ",c\n";
+        for (p, v) in rec.data_points.iter().zip(&rec.data_values) {
+            let row: Vec<String> = (0..D).map(|a| format!("{:e}", p[a])).collect();
+            let _ = writeln!(s, "{},{v:e}", row.join(","));
+        }
+        std::fs::write(path, s).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    let band: Vec<f64> = rec
+        .kappa
+        .iter()
+        .zip(&rec.in_band)
+        .filter(|x| *x.1)
+        .map(|x| *x.0)
+        .collect();
+    let mean_kappa = band.iter().sum::<f64>() / band.len().max(1) as f64;
+    if let Some(path) = files.fit_info {
+        let info = serde_json::json!({
+            "points": rec.data_points.len(),
+            "eta": params.eta,
+            "rho": rec.rho_input(),
+            "rho_scaled": rec.rho_scaled,
+            "kernel": "cubic",
+            "degree": 1,
+            "spacing": params.spacing,
+            "h": params.h,
+            "band_particles": band.len(),
+            "mean_kappa": mean_kappa,
+            "seconds": seconds,
+            "scipy": "RBFInterpolator(points, c, kernel='cubic', degree=1, smoothing=rho) reproduces c_rbf of the global solver",
+        });
+        std::fs::write(path, serde_json::to_string_pretty(&info)?)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    if let Some(path) = files.png {
+        draw_reconstruction(&rec, &pts, path)?;
+    }
+    println!(
+        "{} particles, {} in the band, {} data points, mean curvature {:.4e}, {:.1} ms",
+        pts.len(),
+        band.len(),
+        rec.data_points.len(),
+        mean_kappa,
+        1e3 * seconds
+    );
+    Ok(())
+}
+
+fn draw_reconstruction<const D: usize>(
+    rec: &meniscus::interface::Reconstruction<D>,
+    pts: &[Vector<D>],
+    path: &Path,
+) -> Result<()> {
+    use std::any::Any;
+    let Some(rec2) = (rec as &dyn Any).downcast_ref::<meniscus::interface::Reconstruction<2>>()
+    else {
+        bail!("--png: pictures are 2D only");
+    };
+    let p2: Vec<Vector<2>> = pts.iter().map(|p| Vector::<2>::new(p[0], p[1])).collect();
+    let contour = rec2.contour(rec2.params.spacing / 4.0);
+    let kmax = rec2
+        .kappa
+        .iter()
+        .fold(0.0f64, |m, k| m.max(k.abs()))
+        .max(1e-30);
+    let arrow = 3.0 * rec2.params.spacing / kmax;
+    let arrows = p2
+        .iter()
+        .zip(&rec2.normal)
+        .zip(&rec2.kappa)
+        .zip(&rec2.in_band)
+        .filter(|(_, b)| **b)
+        .map(|(((x, n), k), _)| (*x, -n * (k * arrow)))
+        .collect();
+    let scene = meniscus::plot::Scene {
+        particles: &p2,
+        data_points: &rec2.data_points,
+        curves: contour
+            .polylines
+            .iter()
+            .map(|pl| {
+                let mut pts = pl.points.clone();
+                if pl.closed && !pts.is_empty() {
+                    pts.push(pts[0]);
+                }
+                (pts, 0)
+            })
+            .collect(),
+        arrows,
+        labels: vec!["C_rbf = 0.5".into()],
+    };
+    meniscus::plot::scene(path, "particles, data points, interface, kappa n", &scene)
+        .map_err(|e| anyhow::anyhow!("--png: {e}"))
+}
+
+fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
+    use meniscus::validate::{self, ValidateOptions};
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let opts = ValidateOptions {
+        out_dir: out.to_path_buf(),
+        quick,
+    };
+    let start = std::time::Instant::now();
+    let mut rows = Vec::new();
+    let mut report = format!(
+        "# meniscus validation\n\nCommand: `meniscus validate {}{}`\n\n",
+        match study {
+            StudyArg::Square => "square",
+            StudyArg::Laplace => "laplace",
+            StudyArg::Currents => "currents",
+            StudyArg::All => "all",
+        },
+        if quick { " --quick" } else { "" }
+    );
+    type Study = fn(&validate::ValidateOptions) -> std::io::Result<validate::StudyOutput>;
+    let studies: [(StudyArg, &str, Study); 3] = [
+        (StudyArg::Square, "square", validate::square),
+        (StudyArg::Laplace, "laplace", validate::laplace),
+        (StudyArg::Currents, "currents", validate::currents),
+    ];
+    for (kind, name, f) in studies {
+        if study != StudyArg::All && study != kind {
+            continue;
+        }
+        eprintln!("validate: {name} ...");
+        let t = std::time::Instant::now();
+        let o = f(&opts).with_context(|| format!("study {name}"))?;
+        report.push_str(&o.report);
+        let _ = writeln!(
+            report,
+            "Run time of `{name}`: {:.0} s. Figures: {}\n",
+            t.elapsed().as_secs_f64(),
+            o.figures
+                .iter()
+                .map(|p| format!("`{}`", p.file_name().unwrap_or_default().to_string_lossy()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        rows.extend(o.rows);
+    }
+    let _ = writeln!(
+        report,
+        "Total run time: {:.0} s.",
+        start.elapsed().as_secs_f64()
+    );
+    validate::write_summary(&out.join("summary.csv"), &rows)?;
+    std::fs::write(out.join("report.md"), &report)?;
+    println!("{report}");
+    println!(
+        "report: {}, summary: {}",
+        out.join("report.md").display(),
+        out.join("summary.csv").display()
+    );
     Ok(())
 }

@@ -109,3 +109,79 @@ fn an_unstable_run_names_the_quantity_and_keeps_its_frames() {
     let pvd = std::fs::read_to_string(out_dir.join("unstable.pvd")).unwrap();
     assert!(pvd.contains("unstable_00000.vtu"));
 }
+
+#[test]
+fn reconstruct_reports_curvature_of_a_circle_and_names_bad_lines() {
+    let dir = tmp("reconstruct");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut csv = String::from("id,x,y\n");
+    let r = 20.0;
+    for i in -22..22 {
+        for j in -22..22 {
+            let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
+            if x.hypot(y) <= r {
+                csv.push_str(&format!("{},{x},{y}\n", i * 100 + j));
+            }
+        }
+    }
+    let input = dir.join("circle.csv");
+    std::fs::write(&input, &csv).unwrap();
+    let out = dir.join("rec.csv");
+    let fit = dir.join("fit.json");
+    let status = meniscus()
+        .args([
+            "reconstruct",
+            "--particles",
+            input.to_str().unwrap(),
+            "--spacing",
+            "1",
+        ])
+        .args([
+            "--out",
+            out.to_str().unwrap(),
+            "--fit-info",
+            fit.to_str().unwrap(),
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "x,y,c_sph,c_rbf,nx,ny,kappa,band");
+    let (mut n, mut sum) = (0, 0.0);
+    for l in lines {
+        let f: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+        if f[7] == 1.0 {
+            n += 1;
+            sum += f[6];
+            // The outward normal points away from the centre.
+            assert!(f[4] * f[0] + f[5] * f[1] > 0.0);
+        }
+    }
+    let mean = sum / n as f64;
+    assert!(
+        n > 50 && (mean * r - 1.0).abs() < 0.02,
+        "{n} band particles, mean kappa {mean}"
+    );
+    let info = std::fs::read_to_string(&fit).unwrap();
+    assert!(info.contains("\"points\"") && info.contains("\"rho\""));
+
+    std::fs::write(&input, csv.replace("5.5,", "five,")).unwrap();
+    let o = meniscus()
+        .args([
+            "reconstruct",
+            "--particles",
+            input.to_str().unwrap(),
+            "--spacing",
+            "1",
+        ])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("line") && err.contains("not a number"),
+        "{err}"
+    );
+}

@@ -31,7 +31,7 @@ pub enum Placement {
 impl Default for Placement {
     fn default() -> Self {
         Placement::Normal {
-            tangential_spacing: 0.5,
+            tangential_spacing: 1.0,
             offset: 0.1,
             sampled_values: false,
         }

@@ -4,10 +4,14 @@
 //! data points within the patch radius and `w_p` a Wendland C2 bump. The cost is linear in the
 //! number of data points for a fixed patch size (each patch holds a bounded number of points).
 //!
-//! Limitation (measured): at the default `rho = 1e6` the global fit smooths over tens of `dx`,
-//! more than a patch spans, so the blend does not reproduce it: with 12 dx spacing and 24 dx
-//! radius the curvature differs from the global fit by 12% RMS at R/dx = 40 and 22% on the 2:1
-//! ellipse. It agrees only where one patch covers the whole drop, or at light smoothing.
+//! Measured (default: quadratic tail, `rho = 1e7`, patches every 60 dx of radius 120 dx, at most
+//! 300 points each): with a quadratic tail a patch's heavy-smoothing limit is its least-squares
+//! conic, so the patch size no longer has to exceed a smoothing length; it has to average the
+//! lattice staircase, whose error in a patch of radius `r_p` grows like `R^1.5 / r_p^2` (24 dx
+//! patches: 1.9% at R/dx 20, 6% at 40, 27% at 160). The curvature differs from the global fit by
+//! 0.35% RMS (R/dx 20), 0.12% (40) and 1.6% on the 2:1 ellipse (a = 40 dx); the thinning of
+//! large patches (every k-th triple) is fragile: other caps (400) or spacings blow up at
+//! R/dx 160. On the three-lobed drop (R/dx 25) the conic limit is wrong (about 60%).
 
 use super::InterfaceError;
 use super::rbf::{CubicRbf, FieldEval, RhoChoice};
@@ -25,13 +29,21 @@ pub struct LocalParams {
     pub patch_spacing: f64,
     /// Patch radius over patch spacing (> 1 for overlap).
     pub overlap: f64,
+    /// Most data points one patch fits (0: no limit). A larger patch keeps every `k`-th group of
+    /// `group` consecutive data points (the triples of [`super::Placement::Normal`]), so the cost
+    /// per patch stays bounded while the patch still spans its full radius.
+    pub max_points: usize,
+    /// Size of the groups that are kept or dropped together when a patch is thinned.
+    pub group: usize,
 }
 
 impl Default for LocalParams {
     fn default() -> Self {
         Self {
-            patch_spacing: 12.0,
+            patch_spacing: 60.0,
             overlap: 2.0,
+            max_points: 300,
+            group: 3,
         }
     }
 }
@@ -74,6 +86,18 @@ impl<const D: usize> PartitionOfUnity<D> {
         rho: RhoChoice,
         params: LocalParams,
     ) -> Result<Self, InterfaceError> {
+        Self::fit_poly(points, values, scale, rho, params, 1)
+    }
+
+    /// As [`PartitionOfUnity::fit`] with a polynomial tail of degree `degree` in every patch.
+    pub fn fit_poly(
+        points: &[Vector<D>],
+        values: &[f64],
+        scale: f64,
+        rho: RhoChoice,
+        params: LocalParams,
+        degree: usize,
+    ) -> Result<Self, InterfaceError> {
         if !(params.patch_spacing > 0.0 && params.overlap > 1.0) {
             return Err(InterfaceError::InvalidParameter {
                 name: "local.overlap",
@@ -100,14 +124,18 @@ impl<const D: usize> PartitionOfUnity<D> {
         let fitted: Vec<(Vector<D>, CubicRbf<D>)> = seeds
             .par_iter()
             .filter_map(|(_, c)| {
-                let mut pts = Vec::new();
-                let mut vals = Vec::new();
-                data_grid.for_each_near(points, c, radius, |j, _, _| {
-                    pts.push(points[j]);
-                    vals.push(values[j]);
-                });
+                let mut idx = Vec::new();
+                data_grid.for_each_near(points, c, radius, |j, _, _| idx.push(j));
+                let g = params.group.max(1);
+                if params.max_points > 0 && idx.len() > params.max_points {
+                    idx.sort_unstable();
+                    let stride = idx.len().div_ceil(params.max_points);
+                    idx.retain(|j| (j / g).is_multiple_of(stride));
+                }
+                let pts: Vec<Vector<D>> = idx.iter().map(|&j| points[j]).collect();
+                let vals: Vec<f64> = idx.iter().map(|&j| values[j]).collect();
                 // A patch too small to fix the linear part is left out; its neighbours cover it.
-                CubicRbf::fit_with(&pts, &vals, *c, scale, rho)
+                CubicRbf::fit_poly(&pts, &vals, *c, scale, rho, degree)
                     .ok()
                     .map(|f| (*c, f))
             })
@@ -132,6 +160,16 @@ impl<const D: usize> PartitionOfUnity<D> {
     /// The `rho` of each patch (differs between patches under GCV).
     pub fn patch_rhos(&self) -> Vec<f64> {
         self.patches.iter().map(|p| p.rho()).collect()
+    }
+
+    /// Patch centres.
+    pub fn centres_ref(&self) -> &[Vector<D>] {
+        &self.centres
+    }
+
+    /// The fit of patch `p`.
+    pub fn patch_ref(&self, p: usize) -> &CubicRbf<D> {
+        &self.patches[p]
     }
 
     /// Number of patches.

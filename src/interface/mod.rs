@@ -88,13 +88,19 @@ pub enum SmoothingRule {
     Gcv { rho_min: f64, rho_max: f64 },
 }
 
-/// Default smoothing: `eta` in coordinates scaled by `dx`, `rho = eta / (1 - eta) = 1e6`.
+/// Default smoothing: `eta` in coordinates scaled by `dx`, `rho = eta / (1 - eta) = 1e7`, with
+/// the quadratic polynomial tail ([`DEFAULT_POLY_DEGREE`]).
 ///
-/// Measured on lattice circles (default placement, interface evaluation): RMS curvature error
-/// 0.78% at R/dx = 20, 0.84% at 40, 1.4% at 10, 3.0% at 160 (the best `rho` grows about like
-/// `(R/dx)^3`). It over-smooths varying curvature: 19.9% of mean |kappa| on a 2:1 ellipse
-/// (a = 40 dx), whose best fixed `rho` (about 1e4) gives 6.4-8.6%. `rho_input = 1e6 dx^3`.
-pub const DEFAULT_ETA: f64 = 1.0 - 1.0e-6;
+/// With the paper's linear tail the smoothing pulls the field toward a plane, which flattens the
+/// interface: the best `rho` then grows like `(R/dx)^3` and no single value serves varying
+/// curvature (ellipse 2:1: 19.9% at `rho = 1e6`). With a quadratic tail the heavy-smoothing
+/// limit is the least-squares conic, so a circle or an ellipse is not biased and `rho` can be
+/// large enough to average the lattice staircase. Measured (global solver, tangential spacing
+/// 1 dx, interface evaluation), RMS curvature error: circles R/dx 10/20/40/160: 0.10/0.24/0.05/
+/// 0.41% (jitter 0.1 dx: 0.11/0.26/0.06%); 2:1 ellipse (a = 40 dx) 0.61% of mean |kappa|.
+/// Known cost: on the three-lobed drop (R/dx 25) this limit is wrong, about 60% (the best with
+/// the linear tail was about 11%). `rho_input = 1e7 dx^3`.
+pub const DEFAULT_ETA: f64 = 1.0 - 1.0e-7;
 
 /// Default band threshold, in units of `1/h`: a particle is in the band when
 /// `|grad C_sph| h > DEFAULT_BAND_THRESHOLD`. On a lattice drop (quintic kernel, `h = dx`)
@@ -103,6 +109,9 @@ pub const DEFAULT_ETA: f64 = 1.0 - 1.0e-6;
 /// threshold would admit interior particles far from any interface. 0.25 (about half the surface
 /// peak) keeps the outer row or two, which carry most of the CSF weight `|grad C_sph|`.
 pub const DEFAULT_BAND_THRESHOLD: f64 = 0.25;
+
+/// Default degree of the polynomial tail (see [`CubicRbf::fit_poly`]).
+pub const DEFAULT_POLY_DEGREE: usize = 2;
 
 /// Parameters of [`reconstruct`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -122,6 +131,8 @@ pub struct ReconstructionParams {
     pub eval_at: EvalAt,
     /// Band threshold on `|grad C_sph| h` (dimensionless, units of `1/h` on the gradient).
     pub band_threshold: f64,
+    /// Degree of the RBF's polynomial tail: 1 (the paper) or 2 (see [`CubicRbf::fit_poly`]).
+    pub poly_degree: usize,
 }
 
 impl ReconstructionParams {
@@ -137,6 +148,7 @@ impl ReconstructionParams {
             solver: SolverKind::default(),
             eval_at: EvalAt::default(),
             band_threshold: DEFAULT_BAND_THRESHOLD,
+            poly_degree: DEFAULT_POLY_DEGREE,
         }
     }
 }
@@ -299,12 +311,22 @@ pub fn reconstruct<const D: usize>(
         SolverKind::Global => {
             let n = dp.points.len() as f64;
             let origin = dp.points.iter().sum::<Vector<D>>() / n;
-            Fit::Global(CubicRbf::fit_with(
-                &dp.points, &dp.values, origin, p.spacing, choice,
+            Fit::Global(CubicRbf::fit_poly(
+                &dp.points,
+                &dp.values,
+                origin,
+                p.spacing,
+                choice,
+                p.poly_degree,
             )?)
         }
-        SolverKind::Local(lp) => Fit::Local(PartitionOfUnity::fit(
-            &dp.points, &dp.values, p.spacing, choice, lp,
+        SolverKind::Local(lp) => Fit::Local(PartitionOfUnity::fit_poly(
+            &dp.points,
+            &dp.values,
+            p.spacing,
+            choice,
+            lp,
+            p.poly_degree,
         )?),
     };
     let rho = match &fit {

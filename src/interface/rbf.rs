@@ -64,7 +64,42 @@ pub struct CubicRbf<const D: usize> {
     lambda: Vec<f64>,
     c0: f64,
     c: Vector<D>,
+    /// Quadratic part `y^T q y` (symmetric; zero for degree 1).
+    quad: SMatrix<f64, D, D>,
     rho: f64,
+}
+
+/// Monomials of the polynomial tail at `y`: `1, y_a` and, for degree 2, `y_a y_b` (`a <= b`).
+fn monomial<const D: usize>(y: &Vector<D>, degree: usize, j: usize) -> f64 {
+    if j == 0 {
+        return 1.0;
+    }
+    if j <= D {
+        return y[j - 1];
+    }
+    debug_assert!(degree >= 2);
+    let (a, b) = quad_index::<D>(j - 1 - D);
+    y[a] * y[b]
+}
+
+/// The `k`-th pair `(a, b)`, `a <= b`, in row order.
+fn quad_index<const D: usize>(mut k: usize) -> (usize, usize) {
+    for a in 0..D {
+        let n = D - a;
+        if k < n {
+            return (a, a + k);
+        }
+        k -= n;
+    }
+    unreachable!("quadratic monomial index out of range")
+}
+
+/// Number of polynomial terms of degree `degree` (1 or 2) in `D` dimensions.
+pub fn poly_terms(dim: usize, degree: usize) -> usize {
+    match degree {
+        1 => dim + 1,
+        _ => 1 + dim + dim * (dim + 1) / 2,
+    }
 }
 
 /// Below this size the dense kernels run serially: rayon's overhead would dominate, and patch
@@ -91,7 +126,7 @@ impl<const D: usize> CubicRbf<D> {
         Self::fit_with(points, values, origin, scale, RhoChoice::Fixed(rho))
     }
 
-    /// As [`CubicRbf::fit`], with `rho` fixed or chosen by generalised cross-validation.
+    /// As [`CubicRbf::fit_with`] with a linear polynomial tail.
     pub fn fit_with(
         points: &[Vector<D>],
         values: &[f64],
@@ -99,12 +134,36 @@ impl<const D: usize> CubicRbf<D> {
         scale: f64,
         rho_choice: RhoChoice,
     ) -> Result<Self, InterfaceError> {
+        Self::fit_poly(points, values, origin, scale, rho_choice, 1)
+    }
+
+    /// As [`CubicRbf::fit`], with `rho` fixed or chosen by generalised cross-validation, and a
+    /// polynomial tail of degree `degree` (1: the paper's linear tail; 2: a quadratic tail, whose
+    /// level sets include every conic, so that heavy smoothing tends to the least-squares
+    /// quadratic, which keeps a circle's curvature, instead of to a plane). `r^3` is
+    /// conditionally positive definite of order 2, so either degree keeps the reduced system
+    /// positive definite.
+    pub fn fit_poly(
+        points: &[Vector<D>],
+        values: &[f64],
+        origin: Vector<D>,
+        scale: f64,
+        rho_choice: RhoChoice,
+        degree: usize,
+    ) -> Result<Self, InterfaceError> {
+        if !(1..=2).contains(&degree) {
+            return Err(InterfaceError::InvalidParameter {
+                name: "poly_degree",
+                value: degree as f64,
+                allowed: "1 or 2",
+            });
+        }
         let m = points.len();
         let rho = match rho_choice {
             RhoChoice::Fixed(r) => r,
             RhoChoice::Gcv { lo, .. } => lo,
         };
-        let q = D + 1;
+        let q = poly_terms(D, degree);
         if values.len() != m {
             return Err(InterfaceError::InvalidInput(
                 "data points and values differ in length",
@@ -127,12 +186,7 @@ impl<const D: usize> CubicRbf<D> {
 
         // Householder QR of P = [1, y]; reflector k is stored over rows k.. (unit norm, H = I - 2 v v^T).
         let mut p: Vec<Vec<f64>> = (0..q)
-            .map(|j| {
-                centres
-                    .iter()
-                    .map(|y| if j == 0 { 1.0 } else { y[j - 1] })
-                    .collect()
-            })
+            .map(|j| centres.iter().map(|y| monomial(y, degree, j)).collect())
             .collect();
         let mut refl: Vec<Vec<f64>> = Vec::with_capacity(q);
         let mut r_mat = vec![0.0; q * q];
@@ -259,7 +313,20 @@ impl<const D: usize> CubicRbf<D> {
         }
         let c0 = coef[0];
         let c = Vector::<D>::from_fn(|a, _| coef[a + 1]);
-        if !c0.is_finite() || c.iter().any(|x| !x.is_finite()) {
+        let mut quad = SMatrix::<f64, D, D>::zeros();
+        for (k, &co) in coef.iter().enumerate().skip(D + 1) {
+            let (a, b) = quad_index::<D>(k - 1 - D);
+            if a == b {
+                quad[(a, a)] = co;
+            } else {
+                quad[(a, b)] = 0.5 * co;
+                quad[(b, a)] = 0.5 * co;
+            }
+        }
+        if !c0.is_finite()
+            || c.iter().any(|x| !x.is_finite())
+            || quad.iter().any(|x| !x.is_finite())
+        {
             return Err(InterfaceError::SolveFailed);
         }
         Ok(Self {
@@ -269,6 +336,7 @@ impl<const D: usize> CubicRbf<D> {
             lambda,
             c0,
             c,
+            quad,
             rho,
         })
     }
@@ -306,7 +374,7 @@ impl<const D: usize> CubicRbf<D> {
                 lk * r * r * r
             })
             .sum();
-        s + self.c0 + self.c.dot(&y)
+        s + self.c0 + self.c.dot(&y) + y.dot(&(self.quad * y))
     }
 
     /// `S`, `grad S` and `H S` at `x` (paper Section III-C with `phi = r^3`:
@@ -326,8 +394,9 @@ impl<const D: usize> CubicRbf<D> {
                 }
             }
         }
-        e.value += self.c0 + self.c.dot(&y);
-        e.gradient += self.c;
+        e.value += self.c0 + self.c.dot(&y) + y.dot(&(self.quad * y));
+        e.gradient += self.c + self.quad * y * 2.0;
+        e.hessian += self.quad * 2.0;
         e.gradient /= self.scale;
         e.hessian /= self.scale * self.scale;
         e

@@ -160,6 +160,7 @@ fn derivatives_match_finite_differences() {
         LocalParams {
             patch_spacing: 3.0,
             overlap: 2.0,
+            ..LocalParams::default()
         },
     )
     .unwrap();
@@ -262,9 +263,7 @@ fn contour_of_a_circle_is_closed_and_close() {
     assert!((c.length - exact).abs() / exact < 0.02);
 }
 
-/// Known shortfall (see the report): at the default eta the ellipse is over-smoothed.
 #[test]
-#[ignore]
 fn ellipse_curvature() {
     let ell = Ellipse { a: 40.0, b: 20.0 };
     let p = curve_particles(&ell, 1.0);
@@ -283,7 +282,8 @@ fn ellipse_curvature() {
     assert!(rms / mk < 0.05, "ellipse rms {:.2}%", 100.0 * rms / mk);
 }
 
-/// Known shortfall (see the report): patches smaller than the smoothing length cannot reproduce it.
+/// Known shortfall: the circles agree (0.35%, 0.12%) but the ellipse differs by 1.6% (see
+/// `local.rs`).
 #[test]
 #[ignore]
 fn local_agrees_with_global() {
@@ -391,14 +391,19 @@ fn measure_report() {
             }
         }
     }
-    for r in [40.0, 160.0] {
+    for r in [20.0, 40.0, 80.0, 160.0, 320.0] {
         let p = curve_particles(&circle(r), 1.0);
-        for s in [SolverKind::Global, SolverKind::default_local()] {
+        let solvers: &[SolverKind] = if r > 200.0 {
+            &[SolverKind::default_local()]
+        } else {
+            &[SolverKind::Global, SolverKind::default_local()]
+        };
+        for &s in solvers {
             let t = Instant::now();
             let rc = rec(&p, s);
             eprintln!(
-                "timing R/dx {r} {s:?}: {:.2} s, M {}, N {}, rms {:.2}%",
-                t.elapsed().as_secs_f64(),
+                "timing R/dx {r} {s:?}: {:.1} ms, M {}, N {}, rms {:.2}%",
+                1e3 * t.elapsed().as_secs_f64(),
                 rc.data_points.len(),
                 p.len(),
                 100.0 * circle_rms(&rc, r)
