@@ -43,5 +43,41 @@ fn step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, step);
+/// The square droplet (paper Section V-A) at R/dx = 20 and 40, one step with each model, side by
+/// side: the cost of the RBF reconstruction against Morris CSF and no surface tension.
+fn step_by_model(c: &mut Criterion) {
+    let mut group = c.benchmark_group("step_square_droplet");
+    group.sample_size(10);
+    for ratio in [20.0, 40.0] {
+        let dx = 6.25e-5;
+        let side = (ratio * std::f64::consts::PI.sqrt()).round() * dx;
+        for model in ["none", "morris", "rbf"] {
+            let text = format!(
+                r#"
+dimension = 2
+[fluid]
+density = 1000.0
+viscosity = 0.3
+surface_tension = 0.05
+[particles]
+spacing = {dx:e}
+shape = {{ kind = "rectangle", center = [0.0, 0.0], size = [{side:e}, {side:e}] }}
+[surface_tension]
+model = "{model}"
+[time]
+end = 1.0
+"#
+            );
+            let case = case::parse(&text).unwrap().validate::<2>("bench").unwrap();
+            let mut sim = case.build();
+            for _ in 0..3 {
+                sim.step().unwrap();
+            }
+            group.bench_function(format!("R_dx_{ratio}/{model}"), |b| b.iter(|| sim.step().unwrap()));
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, step, step_by_model);
 criterion_main!(benches);

@@ -239,11 +239,23 @@ pub struct Pair<const D: usize> {
     pub grad_w: Vector<D>,
 }
 
-/// Neighbour lists of all particles (self excluded) in compressed-row form.
+/// Particles per chunk of a [`NeighborList`]: each chunk is built by one task into one buffer,
+/// which keeps allocation to a few large blocks (a buffer per particle cost more than the search).
+const CHUNK: usize = 256;
+
+/// The pairs of a run of `CHUNK` consecutive particles.
+#[derive(Clone, Debug, Default)]
+struct Chunk<const D: usize> {
+    offsets: Vec<u32>,
+    pairs: Vec<Pair<D>>,
+}
+
+/// Neighbour lists of all particles (self excluded), in compressed-row form per chunk of
+/// consecutive particles.
 #[derive(Clone, Debug, Default)]
 pub struct NeighborList<const D: usize> {
-    offsets: Vec<usize>,
-    pairs: Vec<Pair<D>>,
+    n: usize,
+    chunks: Vec<Chunk<D>>,
 }
 
 impl<const D: usize> NeighborList<D> {
@@ -251,56 +263,60 @@ impl<const D: usize> NeighborList<D> {
     pub fn build(positions: &[Vector<D>], kernel: &impl Kernel, domain: &Domain<D>) -> Self {
         let support = kernel.support();
         let grid = CellGrid::with_domain(positions, support, domain);
-        let per_particle: Vec<Vec<Pair<D>>> = positions
-            .par_iter()
+        let chunks = positions
+            .par_chunks(CHUNK)
             .enumerate()
-            .map(|(i, xi)| {
-                let mut v = Vec::with_capacity(64);
-                grid.for_each_near(positions, xi, support, |j, rij, r| {
-                    if j != i {
-                        v.push(Pair {
-                            j,
-                            rij,
-                            r,
-                            w: kernel.w(r),
-                            grad_w: kernel.grad_w(&rij, r),
-                        });
-                    }
-                });
-                v
+            .map(|(c, xs)| {
+                let mut chunk = Chunk {
+                    offsets: Vec::with_capacity(xs.len() + 1),
+                    pairs: Vec::with_capacity(xs.len() * 40),
+                };
+                chunk.offsets.push(0);
+                for (k, xi) in xs.iter().enumerate() {
+                    let i = c * CHUNK + k;
+                    grid.for_each_near(positions, xi, support, |j, rij, r| {
+                        if j != i {
+                            chunk.pairs.push(Pair {
+                                j,
+                                rij,
+                                r,
+                                w: kernel.w(r),
+                                grad_w: kernel.grad_w(&rij, r),
+                            });
+                        }
+                    });
+                    chunk.offsets.push(chunk.pairs.len() as u32);
+                }
+                chunk
             })
             .collect();
-        let mut offsets = Vec::with_capacity(positions.len() + 1);
-        offsets.push(0);
-        for v in &per_particle {
-            offsets.push(offsets.last().unwrap() + v.len());
+        Self {
+            n: positions.len(),
+            chunks,
         }
-        let mut pairs = Vec::with_capacity(*offsets.last().unwrap());
-        for v in per_particle {
-            pairs.extend(v);
-        }
-        Self { offsets, pairs }
     }
 
     /// Number of particles.
     pub fn len(&self) -> usize {
-        self.offsets.len().saturating_sub(1)
+        self.n
     }
 
     /// True when the list holds no particle.
     pub fn is_empty(&self) -> bool {
-        self.len() == 0
+        self.n == 0
     }
 
     /// The neighbours of particle `i`.
     #[inline]
     pub fn of(&self, i: usize) -> &[Pair<D>] {
-        &self.pairs[self.offsets[i]..self.offsets[i + 1]]
+        let c = &self.chunks[i / CHUNK];
+        let k = i % CHUNK;
+        &c.pairs[c.offsets[k] as usize..c.offsets[k + 1] as usize]
     }
 
     /// Total number of (directed) pairs.
     pub fn n_pairs(&self) -> usize {
-        self.pairs.len()
+        self.chunks.iter().map(|c| c.pairs.len()).sum()
     }
 }
 
