@@ -14,7 +14,10 @@ fn circles(c: &mut Criterion) {
             radius: ratio,
         }
         .lattice(1.0);
-        for (name, solver) in [("global", SolverKind::Global), ("local", SolverKind::default_local())] {
+        for (name, solver) in [
+            ("global", SolverKind::Global),
+            ("local", SolverKind::default_local()),
+        ] {
             // The dense solve is O(M^3): past R/dx = 80 one fit takes seconds.
             if name == "global" && ratio > 80.0 {
                 continue;

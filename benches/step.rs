@@ -73,7 +73,9 @@ end = 1.0
             for _ in 0..3 {
                 sim.step().unwrap();
             }
-            group.bench_function(format!("R_dx_{ratio}/{model}"), |b| b.iter(|| sim.step().unwrap()));
+            group.bench_function(format!("R_dx_{ratio}/{model}"), |b| {
+                b.iter(|| sim.step().unwrap())
+            });
         }
     }
     group.finish();

@@ -630,11 +630,12 @@ impl CaseFile {
             }
         };
         match st.solver.as_deref() {
-            None | Some("global") => reconstruction.solver = SolverKind::Global,
+            None | Some("adaptive") => {}
+            Some("global") => reconstruction.solver = SolverKind::Global,
             Some("local") => reconstruction.solver = SolverKind::Local(LocalParams::default()),
             Some(other) => {
                 return err(format!(
-                    "surface_tension.solver = \"{other}\": must be \"global\" or \"local\""
+                    "surface_tension.solver = \"{other}\": must be \"adaptive\", \"global\" or \"local\""
                 ));
             }
         }

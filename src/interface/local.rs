@@ -52,9 +52,18 @@ impl Default for LocalParams {
 #[derive(Clone, Debug)]
 pub struct PartitionOfUnity<const D: usize> {
     centres: Vec<Vector<D>>,
+    /// Support radius of each patch's weight (input units).
+    radii: Vec<f64>,
+    /// Largest of `radii` (the neighbour-grid cell).
     radius: f64,
     patches: Vec<CubicRbf<D>>,
     grid: CellGrid<D>,
+    /// Derivatives as the weighted means of the patches' derivatives, without the weights' own
+    /// derivatives (see [`PartitionOfUnity::eval`]).
+    diffuse: bool,
+    /// Diffuse fits only: the interface points, a grid over them and the reach `delta` (input
+    /// units) of the patches; see [`PartitionOfUnity::eval`].
+    reach: Option<(Vec<Vector<D>>, CellGrid<D>, f64)>,
 }
 
 /// Wendland C2 bump `(1 - q)^4 (4 q + 1)`, `q = r / radius`: value, gradient, Hessian in `x`.
@@ -150,11 +159,49 @@ impl<const D: usize> PartitionOfUnity<D> {
         let patches = fitted.into_iter().map(|f| f.1).collect();
         let grid = CellGrid::new(&centres, radius);
         Ok(Self {
+            radii: vec![radius; centres.len()],
             centres,
             radius,
             patches,
             grid,
+            diffuse: false,
+            reach: None,
         })
+    }
+
+    /// A partition of unity of given patches, each with its own weight radius (input units), with
+    /// diffuse derivatives (see [`PartitionOfUnity::eval`]).
+    /// The patches are trusted within `reach` (input units) of the `interface` points only; see
+    /// [`PartitionOfUnity::eval`].
+    pub(crate) fn from_patches(
+        patches: Vec<(Vector<D>, f64, CubicRbf<D>)>,
+        interface: Vec<Vector<D>>,
+        reach: f64,
+    ) -> Self {
+        assert!(!patches.is_empty(), "at least one patch");
+        let radius = patches.iter().map(|p| p.1).fold(0.0f64, f64::max);
+        let centres: Vec<Vector<D>> = patches.iter().map(|p| p.0).collect();
+        let radii = patches.iter().map(|p| p.1).collect();
+        let grid = CellGrid::new(&centres, radius);
+        Self {
+            centres,
+            radii,
+            radius,
+            patches: patches.into_iter().map(|p| p.2).collect(),
+            grid,
+            diffuse: true,
+            reach: Some((interface.clone(), CellGrid::new(&interface, reach), reach)),
+        }
+    }
+
+    /// Whether [`PartitionOfUnity::eval`] returns diffuse derivatives.
+    pub fn diffuse_derivatives(&self) -> bool {
+        self.diffuse
+    }
+
+    /// Weight radius of each patch (input units).
+    pub fn patch_radii(&self) -> &[f64] {
+        &self.radii
     }
 
     /// The `rho` of each patch (differs between patches under GCV).
@@ -178,7 +225,12 @@ impl<const D: usize> PartitionOfUnity<D> {
     }
 
     /// Blended value, gradient and Hessian; the derivatives include those of the weights
-    /// (quotient rule on `N / W` with `N = sum w_p S_p`, `W = sum w_p`).
+    /// (quotient rule on `N / W` with `N = sum w_p S_p`, `W = sum w_p`), except for a fit with
+    /// diffuse derivatives (the adaptive solver's): there the gradient and Hessian are the
+    /// weighted means `sum w_p grad S_p / W`, `sum w_p H S_p / W`. The exact derivatives carry
+    /// the patches' disagreement `S_p - S` times the weights' derivatives (`~ 20 / r^2` for the
+    /// Hessian), which with lattice data (contour noise about 0.15 dx) dominates the curvature
+    /// of small patches; the diffuse ones differ from the exact ones by that term only.
     ///
     /// Outside every patch the nearest patch's own fit is returned, so the field stays defined
     /// (for contouring a box) though not smooth there; that happens only far from the data.
@@ -187,8 +239,18 @@ impl<const D: usize> PartitionOfUnity<D> {
         let mut w = FieldEval::<D>::zero();
         self.grid
             .for_each_near(&self.centres, x, self.radius, |p, d, _| {
-                let (wp, gw, hw) = weight(&d, self.radius);
+                let (wp, gw, hw) = weight(&d, self.radii[p]);
+                if wp <= 0.0 {
+                    return;
+                }
                 let s = self.patches[p].eval(x);
+                if self.diffuse {
+                    n.value += wp * s.value;
+                    n.gradient += s.gradient * wp;
+                    n.hessian += s.hessian * wp;
+                    w.value += wp;
+                    return;
+                }
                 let cross = gw * s.gradient.transpose();
                 n.value += wp * s.value;
                 n.gradient += s.gradient * wp + gw * s.value;
@@ -197,6 +259,9 @@ impl<const D: usize> PartitionOfUnity<D> {
                 w.gradient += gw;
                 w.hessian += hw;
             });
+        if self.diffuse {
+            return self.diffuse_blend(x, n, w.value);
+        }
         if w.value <= 0.0 {
             let nearest = (0..self.centres.len())
                 .min_by(|&a, &b| {
@@ -215,6 +280,55 @@ impl<const D: usize> PartitionOfUnity<D> {
             value: s,
             gradient: g,
             hessian: h,
+        }
+    }
+
+    /// Diffuse blend `n / w`, made to fall back, beyond the patches' reach `delta` from the
+    /// interface points, to the linearisation of the nearest patch at its centre
+    /// (`tau S + (1 - tau) L`, `tau = 1` within `delta / 2`, a C1 step to 0 at `delta`). A patch's
+    /// conic is fitted to data within a few `dx` of the interface; farther out its level sets are
+    /// extrapolation (a hyperbola's second branch, a line continued past a corner), which would
+    /// put spurious pieces of `C_rbf = C_I` deep inside or outside the drop. The linearisation keeps
+    /// the sign of `C - C_I` there.
+    fn diffuse_blend(&self, x: &Vector<D>, n: FieldEval<D>, w: f64) -> FieldEval<D> {
+        let tau = match &self.reach {
+            None => 1.0,
+            Some((pts, grid, delta)) => {
+                let mut d2 = f64::INFINITY;
+                grid.for_each_near(pts, x, *delta, |_, _, r| d2 = d2.min(r));
+                let q = ((d2 - 0.5 * delta) / (0.5 * delta)).clamp(0.0, 1.0);
+                1.0 - q * q * (3.0 - 2.0 * q)
+            }
+        };
+        let blended = (w > 0.0).then(|| FieldEval {
+            value: n.value / w,
+            gradient: n.gradient / w,
+            hessian: n.hessian / w,
+        });
+        if let (Some(b), true) = (blended, tau >= 1.0) {
+            return b;
+        }
+        let nearest = (0..self.centres.len())
+            .min_by(|&a, &b| {
+                (x - self.centres[a])
+                    .norm_squared()
+                    .total_cmp(&(x - self.centres[b]).norm_squared())
+            })
+            .expect("at least one patch");
+        let c = self.centres[nearest];
+        let e = self.patches[nearest].eval(&c);
+        let lin = FieldEval {
+            value: e.value + e.gradient.dot(&(x - c)),
+            gradient: e.gradient,
+            hessian: SMatrix::zeros(),
+        };
+        match blended {
+            None => lin,
+            Some(b) => FieldEval {
+                value: tau * b.value + (1.0 - tau) * lin.value,
+                gradient: b.gradient * tau + lin.gradient * (1.0 - tau),
+                hessian: b.hessian * tau + lin.hessian * (1.0 - tau),
+            },
         }
     }
 

@@ -8,6 +8,7 @@
 //! or at the closest interface point ([`curvature`], Eq. 4). [`contour`] extracts the 2D level set;
 //! [`shapes`] builds lattice drops and runs the smoothing study.
 
+pub mod adaptive;
 pub mod color;
 pub mod contour;
 pub mod curvature;
@@ -19,6 +20,7 @@ pub mod shapes;
 #[cfg(test)]
 mod tests;
 
+pub use adaptive::AdaptiveParams;
 pub use color::{C_INTERFACE, ColorSampler};
 pub use contour::{Contour, Polyline, marching_squares};
 pub use curvature::{EvalAt, normal_and_curvature, project_to_level};
@@ -56,14 +58,24 @@ pub enum InterfaceError {
 }
 
 /// Which solver fits the RBF.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SolverKind {
-    /// One dense fit of all data points ([`CubicRbf`]): `O(M^3)`.
-    #[default]
+    /// One dense fit of all data points ([`CubicRbf`]) with `rho` from `eta`: `O(M^3)`.
     Global,
-    /// Partition of unity of small fits ([`PartitionOfUnity`]): `O(M)` for a fixed patch size.
+    /// Partition of unity of small fits ([`PartitionOfUnity`]) with `rho` from `eta`: `O(M)` for
+    /// a fixed patch size.
     Local(LocalParams),
+    /// The default: least-squares conics (the `rho -> infinity` limit of the quadratic-tail fit)
+    /// over a hierarchy of scales, each used only where it fits the data within a tolerance
+    /// ([`adaptive`]); `eta` and `smoothing` are not used. `O(M)`.
+    Adaptive(AdaptiveParams),
+}
+
+impl Default for SolverKind {
+    fn default() -> Self {
+        SolverKind::Adaptive(AdaptiveParams::default())
+    }
 }
 
 impl SolverKind {
@@ -88,7 +100,9 @@ pub enum SmoothingRule {
     Gcv { rho_min: f64, rho_max: f64 },
 }
 
-/// Default smoothing: `eta` in coordinates scaled by `dx`, `rho = eta / (1 - eta) = 1e7`, with
+/// Default smoothing of the RBF solvers ([`SolverKind::Global`], [`SolverKind::Local`]; the
+/// default [`SolverKind::Adaptive`] uses its conic limit and not `eta`): `eta` in coordinates
+/// scaled by `dx`, `rho = eta / (1 - eta) = 1e7`, with
 /// the quadratic polynomial tail ([`DEFAULT_POLY_DEGREE`]).
 ///
 /// With the paper's linear tail the smoothing pulls the field toward a plane, which flattens the
@@ -97,7 +111,8 @@ pub enum SmoothingRule {
 /// limit is the least-squares conic, so a circle or an ellipse is not biased and `rho` can be
 /// large enough to average the lattice staircase. Measured (global solver, tangential spacing
 /// 1 dx, interface evaluation), RMS curvature error: circles R/dx 10/20/40/160: 0.10/0.24/0.05/
-/// 0.41% (jitter 0.1 dx: 0.11/0.26/0.06%); 2:1 ellipse (a = 40 dx) 0.61% of mean |kappa|.
+/// 0.41% (jitter 0.1 dx: 0.11/0.26/0.06%); 2:1 ellipse (a = 40 dx) 0.61% of mean |kappa| (placement
+/// offset 0.1 dx; with the present default 0.5 dx: 0.18/0.26/0.05%, ellipse 0.66%).
 /// Known cost: on the three-lobed drop (R/dx 25) this limit is wrong, about 60% (the best with
 /// the linear tail was about 11%). `rho_input = 1e7 dx^3`.
 pub const DEFAULT_ETA: f64 = 1.0 - 1.0e-7;
@@ -193,7 +208,8 @@ pub struct Reconstruction<const D: usize> {
     pub c_rbf: Vec<f64>,
     /// Where `normal` and `kappa` were evaluated (the particle itself outside the band).
     pub eval_points: Vec<Vector<D>>,
-    /// `rho` in `dx`-scaled coordinates; `rho_scaled * dx^3` in input units.
+    /// `rho` in `dx`-scaled coordinates; `rho_scaled * dx^3` in input units (infinite for
+    /// [`SolverKind::Adaptive`], whose fits are least-squares conics).
     pub rho_scaled: f64,
     pub fit: Fit<D>,
     pub params: ReconstructionParams,
@@ -328,10 +344,14 @@ pub fn reconstruct<const D: usize>(
             lp,
             p.poly_degree,
         )?),
+        SolverKind::Adaptive(ap) => {
+            adaptive::fit_adaptive(&dp.points, &dp.values, p.spacing, ap, p.poly_degree)?
+        }
     };
-    let rho = match &fit {
-        Fit::Global(f) => f.rho(),
-        Fit::Local(_) => rho,
+    let rho = match (&fit, p.solver) {
+        (_, SolverKind::Adaptive(_)) => f64::INFINITY,
+        (Fit::Global(f), _) => f.rho(),
+        (Fit::Local(_), _) => rho,
     };
     let results: Vec<(Vector<D>, Vector<D>, f64, f64)> = positions
         .par_iter()

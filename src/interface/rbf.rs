@@ -341,6 +341,112 @@ impl<const D: usize> CubicRbf<D> {
         })
     }
 
+    /// The heavy-smoothing limit `rho -> infinity` of [`CubicRbf::fit_poly`]: the least-squares
+    /// polynomial of degree `degree` (no RBF centres; for degree 2 an algebraic conic fit of the
+    /// colour values), with `rho()` reported as infinite.
+    ///
+    /// Solved by the normal equations in coordinates scaled by the data's extent about `origin`
+    /// (so their condition number does not grow with the patch size), through a symmetric
+    /// eigen-decomposition with a pseudo-inverse: directions the data do not determine (all points
+    /// on one line for the quadratic terms) get a zero coefficient instead of an error.
+    pub fn fit_polynomial(
+        points: &[Vector<D>],
+        values: &[f64],
+        origin: Vector<D>,
+        scale: f64,
+        degree: usize,
+    ) -> Result<Self, InterfaceError> {
+        if !(1..=2).contains(&degree) {
+            return Err(InterfaceError::InvalidParameter {
+                name: "poly_degree",
+                value: degree as f64,
+                allowed: "1 or 2",
+            });
+        }
+        let m = points.len();
+        let q = poly_terms(D, degree);
+        if values.len() != m {
+            return Err(InterfaceError::InvalidInput(
+                "data points and values differ in length",
+            ));
+        }
+        if m <= q {
+            return Err(InterfaceError::TooFewDataPoints {
+                got: m,
+                need: q + 1,
+            });
+        }
+        let ys: Vec<Vector<D>> = points.iter().map(|p| (p - origin) / scale).collect();
+        let ext = ys
+            .iter()
+            .map(|y| y.norm())
+            .fold(0.0f64, f64::max)
+            .max(1e-300);
+        let mut ata = nalgebra::DMatrix::<f64>::zeros(q, q);
+        let mut atb = nalgebra::DVector::<f64>::zeros(q);
+        let mut row = vec![0.0; q];
+        for (y, &f) in ys.iter().zip(values) {
+            let z = y / ext;
+            for (j, r) in row.iter_mut().enumerate() {
+                *r = monomial(&z, degree, j);
+            }
+            for a in 0..q {
+                atb[a] += row[a] * f;
+                for b in 0..=a {
+                    ata[(a, b)] += row[a] * row[b];
+                }
+            }
+        }
+        for a in 0..q {
+            for b in 0..a {
+                ata[(b, a)] = ata[(a, b)];
+            }
+        }
+        let eig = ata.symmetric_eigen();
+        let top = eig.eigenvalues.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if !(top > 0.0 && top.is_finite()) {
+            return Err(InterfaceError::DegenerateDataPoints);
+        }
+        let ut_b = eig.eigenvectors.transpose() * &atb;
+        let mut coef_z = nalgebra::DVector::<f64>::zeros(q);
+        for k in 0..q {
+            let ev = eig.eigenvalues[k];
+            if ev > 1e-13 * top {
+                coef_z += eig.eigenvectors.column(k) * (ut_b[k] / ev);
+            }
+        }
+        // Back from z = y / ext: linear terms scale by 1/ext, quadratic by 1/ext^2.
+        let c0 = coef_z[0];
+        let c = Vector::<D>::from_fn(|a, _| coef_z[a + 1] / ext);
+        let mut quad = SMatrix::<f64, D, D>::zeros();
+        for k in D + 1..q {
+            let co = coef_z[k] / (ext * ext);
+            let (a, b) = quad_index::<D>(k - 1 - D);
+            if a == b {
+                quad[(a, a)] = co;
+            } else {
+                quad[(a, b)] = 0.5 * co;
+                quad[(b, a)] = 0.5 * co;
+            }
+        }
+        if !c0.is_finite()
+            || c.iter().any(|x| !x.is_finite())
+            || quad.iter().any(|x| !x.is_finite())
+        {
+            return Err(InterfaceError::SolveFailed);
+        }
+        Ok(Self {
+            origin,
+            scale,
+            centres: Vec::new(),
+            lambda: Vec::new(),
+            c0,
+            c,
+            quad,
+            rho: f64::INFINITY,
+        })
+    }
+
     /// The smoothing `rho` (scaled coordinates) this fit was made with.
     pub fn rho(&self) -> f64 {
         self.rho
@@ -351,7 +457,7 @@ impl<const D: usize> CubicRbf<D> {
         self.centres.len()
     }
 
-    /// Whether the fit has no centres (never true for a successful fit).
+    /// Whether the fit has no RBF centres (true only for [`CubicRbf::fit_polynomial`]).
     pub fn is_empty(&self) -> bool {
         self.centres.is_empty()
     }

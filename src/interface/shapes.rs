@@ -129,6 +129,25 @@ impl ClosedCurve for Ellipse {
     }
 }
 
+/// The initial square of the paper's square droplet: `n x n` lattice particles of spacing `dx`
+/// centred on the origin (the particle set's boundary is the square of side `n dx`).
+pub fn square_particles(n: usize, dx: f64) -> Vec<Vector<2>> {
+    let off = 0.5 * (n as f64 - 1.0);
+    (0..n * n)
+        .map(|id| Vector::<2>::new((id % n) as f64 - off, (id / n) as f64 - off) * dx)
+        .collect()
+}
+
+/// Distance of `x` from the boundary of the square `[-half, half]^2`.
+pub fn square_boundary_distance(x: &Vector<2>, half: f64) -> f64 {
+    let (ax, ay) = (x.x.abs() - half, x.y.abs() - half);
+    if ax <= 0.0 && ay <= 0.0 {
+        -(ax.max(ay))
+    } else {
+        Vector::<2>::new(ax.max(0.0), ay.max(0.0)).norm()
+    }
+}
+
 /// Lattice particles (spacing `dx`) inside `curve`.
 pub fn curve_particles(curve: &impl ClosedCurve, dx: f64) -> Vec<Vector<2>> {
     lattice_particles(|x| curve.inside(x), curve.extent() + dx, dx)

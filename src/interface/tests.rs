@@ -221,14 +221,18 @@ fn degenerate_input_gives_errors() {
 
 #[test]
 fn circles_clean_and_jittered() {
-    for r in [10.0, 20.0, 40.0] {
-        for jit in [0.0, 0.1] {
+    for (r, jit, solver) in [10.0, 20.0, 40.0]
+        .into_iter()
+        .flat_map(|r| [0.0, 0.1].map(|j| (r, j)))
+        .flat_map(|(r, j)| [SolverKind::default(), SolverKind::Global].map(|s| (r, j, s)))
+    {
+        {
             let p = jitter(curve_particles(&circle(r), 1.0), jit, 7);
-            let rc = rec(&p, SolverKind::Global);
+            let rc = rec(&p, solver);
             let rms = circle_rms(&rc, r);
             let morris = morris_rms(&p, &rc.in_band, r);
             eprintln!(
-                "circle R/dx {r} jitter {jit}: RBF rms {:.3}%  Morris rms {:.1}%  (M = {})",
+                "circle R/dx {r} jitter {jit} {solver:?}: RBF rms {:.3}%  Morris rms {:.1}%  (M = {})",
                 100.0 * rms,
                 100.0 * morris,
                 rc.data_points.len()
@@ -267,23 +271,112 @@ fn contour_of_a_circle_is_closed_and_close() {
 fn ellipse_curvature() {
     let ell = Ellipse { a: 40.0, b: 20.0 };
     let p = curve_particles(&ell, 1.0);
-    let rc = rec(&p, SolverKind::Global);
-    let mk = mean_abs_curvature(&ell);
-    let (rms, max) = curvature_error(&rc.eval_points, &rc.kappa, &rc.in_band, &ell);
-    let k = crate::kernel::AnyKernel::new(crate::kernel::KernelKind::Quintic, 1.0, 2);
-    let km = morris_curvature(&p, &k, 1.0);
-    let (mrms, _) = curvature_error(&p, &km, &rc.in_band, &ell);
-    eprintln!(
-        "ellipse: RBF rms {:.2}% max {:.2}% of mean |kappa|; Morris rms {:.1}%",
-        100.0 * rms / mk,
-        100.0 * max / mk,
-        100.0 * mrms / mk
-    );
-    assert!(rms / mk < 0.05, "ellipse rms {:.2}%", 100.0 * rms / mk);
+    for solver in [SolverKind::default(), SolverKind::Global] {
+        let rc = rec(&p, solver);
+        let mk = mean_abs_curvature(&ell);
+        let (rms, max) = curvature_error(&rc.eval_points, &rc.kappa, &rc.in_band, &ell);
+        let k = crate::kernel::AnyKernel::new(crate::kernel::KernelKind::Quintic, 1.0, 2);
+        let km = morris_curvature(&p, &k, 1.0);
+        let (mrms, _) = curvature_error(&p, &km, &rc.in_band, &ell);
+        eprintln!(
+            "ellipse {solver:?}: RBF rms {:.2}% max {:.2}% of mean |kappa|; Morris rms {:.1}%",
+            100.0 * rms / mk,
+            100.0 * max / mk,
+            100.0 * mrms / mk
+        );
+        assert!(rms / mk < 0.05, "ellipse rms {:.2}%", 100.0 * rms / mk);
+    }
 }
 
-/// Known shortfall: the circles agree (0.35%, 0.12%) but the ellipse differs by 1.6% (see
-/// `local.rs`).
+/// The default (adaptive) reconstruction against the Global RBF fit (`rho = 1e7`, quadratic
+/// tail, same data points): on conics the adaptive solver keeps the global least-squares conic,
+/// the `rho -> infinity` limit of that fit.
+#[test]
+fn adaptive_agrees_with_global() {
+    let ell = Ellipse { a: 40.0, b: 20.0 };
+    for p in [
+        curve_particles(&circle(20.0), 1.0),
+        curve_particles(&circle(40.0), 1.0),
+        curve_particles(&ell, 1.0),
+    ] {
+        let g = rec(&p, SolverKind::Global);
+        let a = rec(&p, SolverKind::default());
+        let band: Vec<usize> = (0..p.len()).filter(|&i| g.in_band[i]).collect();
+        let kref = band.iter().map(|&i| g.kappa[i].abs()).sum::<f64>() / band.len() as f64;
+        let dk = (band
+            .iter()
+            .map(|&i| (g.kappa[i] - a.kappa[i]).powi(2))
+            .sum::<f64>()
+            / band.len() as f64)
+            .sqrt()
+            / kref;
+        let dn = band
+            .iter()
+            .map(|&i| (g.normal[i] - a.normal[i]).norm())
+            .fold(0.0f64, f64::max);
+        eprintln!(
+            "adaptive vs global: kappa rms diff {:.3}% of mean |kappa|, max normal diff {:.4}",
+            100.0 * dk,
+            dn
+        );
+        assert!(dk < 0.01 && dn < 0.01);
+    }
+}
+
+/// Target (a): the three-lobed drop (R/dx 25) within 5% of mean |kappa|. Not reached: the
+/// default gives 17.2% (measured). Local conics cannot do better on lattice data: the
+/// `C_sph = C_I` contour of a lattice drop scatters by about 0.15 dx RMS (0.38 dx at most)
+/// about the curve, and a conic over a patch of radius 16 dx already has a noise floor of about
+/// 0.002 / dx in curvature (7% on a circle of R/dx 40, 4.5% of the lobed drop's mean |kappa|);
+/// smaller patches are noisier (radius 8: 15% on that circle), larger ones cannot follow the
+/// lobes.
+#[test]
+#[ignore]
+fn lobed_drop_within_five_percent() {
+    let (p, curve) = lobed_drop(25.0, 1.0);
+    let rc = reconstruct(&p, &ReconstructionParams::new(1.0)).unwrap();
+    let e = shape_rms(&rc, &curve);
+    eprintln!("lobed R/dx 25: kappa rms {:.2}% of mean |kappa|", 100.0 * e);
+    assert!(e < 0.05, "lobed rms {:.2}%", 100.0 * e);
+}
+
+/// The lobed drop no longer collapses to its best conic (61% with the Global default).
+#[test]
+fn lobed_drop_follows_the_lobes() {
+    let (p, curve) = lobed_drop(25.0, 1.0);
+    let rc = reconstruct(&p, &ReconstructionParams::new(1.0)).unwrap();
+    let e = shape_rms(&rc, &curve);
+    let d = contour_max_distance(&rc.contour(0.25), &curve);
+    eprintln!(
+        "lobed R/dx 25: kappa rms {:.2}% of mean |kappa|, contour max distance {d:.3} dx",
+        100.0 * e
+    );
+    assert!(e < 0.2, "lobed rms {:.2}%", 100.0 * e);
+    assert!(d < 0.5, "lobed contour {d} dx off the curve");
+}
+
+/// Target (b): the initial square of the paper's square droplet. The `C_rbf = C_I` contour stays
+/// within 0.5 dx of the particle set's boundary away from the corners, and the curvature near
+/// the corners is at least 3x that at the middle of the sides.
+#[test]
+fn initial_square_keeps_its_corners() {
+    for (n, dx) in [(35, 6.25e-5), (18, 1.25e-4)] {
+        let p = square_particles(n, dx);
+        let rc = reconstruct(&p, &ReconstructionParams::new(dx)).unwrap();
+        let (dist, kmin, smax, kmean, smean) = square_metrics(&rc, n, dx);
+        eprintln!(
+            "square {n}x{n}: contour max distance {dist:.3} dx (beyond 2 dx of the corners); corner kappa dx min {kmin:.4} mean {kmean:.4}; mid-side |kappa| dx max {smax:.5} mean {smean:.5}"
+        );
+        if n == 35 {
+            assert!(dist < 0.5, "contour {dist} dx off the square");
+            assert!(kmin > 3.0 * smax, "corner {kmin} vs side {smax}");
+        }
+    }
+}
+
+/// Known shortfall of the RBF partition of unity ([`SolverKind::default_local`]) against the
+/// Global RBF fit: the circles agree (0.35%, 0.12%) but the ellipse differs by 2.6% with the
+/// default placement offset 0.5 dx (1.6% with the former 0.1 dx; see `local.rs`). The default solver is [`SolverKind::Adaptive`] (see `adaptive_agrees_with_global`).
 #[test]
 #[ignore]
 fn local_agrees_with_global() {
@@ -319,7 +412,12 @@ fn local_agrees_with_global() {
 
 #[test]
 fn lobed_drop_study_runs() {
-    let rows = lobed_drop_eta_study(25.0, &ReconstructionParams::new(1.0)).unwrap();
+    // The study varies eta, which only the RBF solvers use.
+    let base = ReconstructionParams {
+        solver: SolverKind::Global,
+        ..ReconstructionParams::new(1.0)
+    };
+    let rows = lobed_drop_eta_study(25.0, &base).unwrap();
     for r in &rows {
         eprintln!(
             "lobed R/dx 25, {:>20}: eta {:.10} rho {:.1e}: kappa rms {:.1}% of mean |kappa|, contour max distance {:.3} dx",
@@ -410,4 +508,181 @@ fn measure_report() {
             );
         }
     }
+}
+
+/// Square metrics: (largest contour distance from the particle-set boundary away from the
+/// corners, in dx; min corner kappa; max |kappa| at mid-sides; mean corner kappa; mean |kappa|
+/// mid-sides), curvatures in 1/dx.
+fn square_metrics(rc: &Reconstruction<2>, n: usize, dx: f64) -> (f64, f64, f64, f64, f64) {
+    let half = 0.5 * n as f64 * dx;
+    let c = rc.contour(0.25 * dx);
+    let near_corner = |x: &Vector<2>, d: f64| {
+        Vector::<2>::new(x.x.abs() - half, x.y.abs() - half).norm() < d * dx
+    };
+    let dist = c
+        .polylines
+        .iter()
+        .flat_map(|p| p.points.iter())
+        .filter(|x| !near_corner(x, 2.0))
+        .map(|x| square_boundary_distance(x, half) / dx)
+        .fold(0.0f64, f64::max);
+    let (mut kc, mut ks) = (Vec::new(), Vec::new());
+    for i in 0..rc.kappa.len() {
+        if !rc.in_band[i] {
+            continue;
+        }
+        let x = rc.eval_points[i];
+        let k = rc.kappa[i] * dx;
+        if near_corner(&x, 2.5) {
+            kc.push(k);
+        } else if x.x.abs().min(x.y.abs()) < 5.0 * dx {
+            ks.push(k.abs());
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    (
+        dist,
+        kc.iter().cloned().fold(f64::INFINITY, f64::min),
+        ks.iter().cloned().fold(0.0f64, f64::max),
+        mean(&kc),
+        mean(&ks),
+    )
+}
+
+fn shape_rms(rc: &Reconstruction<2>, curve: &impl ClosedCurve) -> f64 {
+    let (rms, _) = curvature_error(&rc.eval_points, &rc.kappa, &rc.in_band, curve);
+    rms / mean_abs_curvature(curve)
+}
+
+/// Sweep of the adaptive solver's settings over all shapes:
+/// `cargo test --release adaptive_sweep -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn adaptive_sweep() {
+    type Shape = (String, Vec<Vector<2>>, Option<PolarDrop>, Option<Ellipse>);
+    let mut shapes: Vec<Shape> = Vec::new();
+    for (r, j) in [
+        (10.0, 0.0),
+        (20.0, 0.0),
+        (40.0, 0.0),
+        (160.0, 0.0),
+        (320.0, 0.0),
+        (20.0, 0.1),
+        (40.0, 0.1),
+    ] {
+        shapes.push((
+            format!("circle {r} jit {j}"),
+            jitter(curve_particles(&circle(r), 1.0), j, 7),
+            Some(circle(r)),
+            None,
+        ));
+    }
+    let ell = Ellipse { a: 40.0, b: 20.0 };
+    shapes.push((
+        "ellipse".into(),
+        curve_particles(&ell, 1.0),
+        None,
+        Some(ell),
+    ));
+    let (lp, lc) = lobed_drop(25.0, 1.0);
+    shapes.push(("lobed".into(), lp, Some(lc), None));
+    let sq = square_particles(35, 1.0);
+    let tols: Vec<f64> = std::env::var("TOLS")
+        .map(|s| s.split(',').map(|v| v.parse().unwrap()).collect())
+        .unwrap_or(vec![0.02, 0.05, 0.1]);
+    let mins: Vec<f64> = std::env::var("MINS")
+        .map(|s| s.split(',').map(|v| v.parse().unwrap()).collect())
+        .unwrap_or(vec![4.0]);
+    let maxs: Vec<f64> = std::env::var("MAXS")
+        .map(|s| s.split(',').map(|v| v.parse().unwrap()).collect())
+        .unwrap_or(vec![32.0]);
+    let list = |name: &str, def: f64| -> Vec<f64> {
+        std::env::var(name)
+            .map(|s| s.split(',').map(|v| v.parse().unwrap()).collect())
+            .unwrap_or(vec![def])
+    };
+    for &tolerance in &tols {
+        for &min_radius in &mins {
+            for &max_radius in &maxs {
+                for &max_distance in &list("MAXD", 0.5) {
+                    for &offset in &list("OFFS", 0.5) {
+                        for &patch_rho in &list("PRHO", f64::INFINITY) {
+                            let ap = AdaptiveParams {
+                                patch_rho,
+                                tolerance,
+                                min_radius,
+                                max_radius,
+                                max_distance,
+                                ..AdaptiveParams::default()
+                            };
+                            let pr = ReconstructionParams {
+                                solver: SolverKind::Adaptive(ap),
+                                placement: Placement::Normal {
+                                    tangential_spacing: 1.0,
+                                    offset,
+                                    sampled_values: false,
+                                },
+                                ..ReconstructionParams::new(1.0)
+                            };
+                            let mut line = format!(
+                                "tol {tolerance} min {min_radius} max {max_radius} maxd {max_distance} off {offset} prho {patch_rho:e}:"
+                            );
+                            for (name, p, pd, el) in &shapes {
+                                let rc = reconstruct(p, &pr).unwrap();
+                                let np = match &rc.fit {
+                                    Fit::Global(_) => 1,
+                                    Fit::Local(f) => f.num_patches(),
+                                };
+                                let e = if let Some(c) = pd {
+                                    shape_rms(&rc, c)
+                                } else {
+                                    shape_rms(&rc, el.as_ref().unwrap())
+                                };
+                                line += &format!(" | {name} {:.2}% ({np})", 100.0 * e);
+                            }
+                            let rc = reconstruct(&sq, &pr).unwrap();
+                            let (d, kmin, smax, kmean, smean) = square_metrics(&rc, 35, 1.0);
+                            line += &format!(
+                                " | square dist {d:.2} corner min {kmin:.3} mean {kmean:.3} side max {smax:.4} mean {smean:.4}"
+                            );
+                            eprintln!("{line}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Timings of the default reconstruction: `cargo test --release timing_default -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn timing_default() {
+    for r in [20.0, 40.0, 80.0, 160.0, 320.0] {
+        let p = curve_particles(&circle(r), 1.0);
+        let pr = ReconstructionParams::new(1.0);
+        let _ = reconstruct(&p, &pr).unwrap();
+        let t = Instant::now();
+        let reps = 3;
+        let mut rc = None;
+        for _ in 0..reps {
+            rc = Some(reconstruct(&p, &pr).unwrap());
+        }
+        let rc = rc.unwrap();
+        eprintln!(
+            "timing default R/dx {r}: {:.1} ms, M {}, N {}, rms {:.3}%",
+            1e3 * t.elapsed().as_secs_f64() / reps as f64,
+            rc.data_points.len(),
+            p.len(),
+            100.0 * circle_rms(&rc, r)
+        );
+    }
+    let (p, _) = lobed_drop(100.0, 1.0);
+    let t = Instant::now();
+    let rc = reconstruct(&p, &ReconstructionParams::new(1.0)).unwrap();
+    eprintln!(
+        "timing default lobed R/dx 100: {:.1} ms, M {}",
+        1e3 * t.elapsed().as_secs_f64(),
+        rc.data_points.len()
+    );
 }

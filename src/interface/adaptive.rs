@@ -1,0 +1,258 @@
+//! Shape-following smoothing: the smoothing length is the largest patch size over which the data
+//! contour is a conic to within the lattice noise.
+//!
+//! With a quadratic tail the heavy-smoothing limit of a fit is the least-squares conic of its data
+//! (the algebraic conic fit of the colour values, [`CubicRbf::fit_polynomial`]). That limit is
+//! what averages the lattice staircase best, and it is exact for a circle or an ellipse; but a
+//! shape that is not a conic (a lobed drop, a square) is replaced by its best conic, which "takes a
+//! short cut" (paper Fig. 3). Here the conic is fitted over a hierarchy of scales and used only
+//! where it fits:
+//!
+//! 1. the global conic of all data points;
+//! 2. patches of radius `max_radius`, `max_radius / 2`, ... down to `min_radius` (units of `dx`),
+//!    centred on data points that no accepted patch covers yet, `spacing * radius` apart. A patch
+//!    takes the global conic if that conic's RMS distance from the patch's data points is at most
+//!    `tolerance` (in `dx`), else its own least-squares conic if that one fits within `tolerance`;
+//!    otherwise its points go to the next, smaller, level. On the last level every patch keeps its
+//!    own conic. An accepted patch covers the data points within `spacing * radius` of its centre.
+//! 3. the accepted patches are blended by Wendland weights of their own radii (a
+//!    [`PartitionOfUnity`] with diffuse derivatives), trusted within [`REACH`] of the interface
+//!    points only (beyond, the nearest patch's linearisation, so that no spurious level set
+//!    appears deep inside or far outside the drop); if every patch took the global conic the
+//!    global conic itself is returned.
+//!
+//! The distance of a data point `x_k` (value `f_k`) from a fit `S` is `(S(x_k) - f_k) / |grad S|`,
+//! so the test compares geometry, whatever the slope of the data. Every step is linear in the
+//! number of data points (a patch holds a bounded number of them, and a conic fit is `O(n)`).
+
+use super::local::PartitionOfUnity;
+use super::rbf::CubicRbf;
+use super::{C_INTERFACE, Fit, InterfaceError};
+use crate::Vector;
+use crate::neighbors::CellGrid;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Scale hierarchy of [`super::SolverKind::Adaptive`]; lengths in units of `dx`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AdaptiveParams {
+    /// Largest RMS distance (units of `dx`) of a patch's data points from the conic it accepts.
+    pub tolerance: f64,
+    /// Largest distance (units of `dx`) of any of a patch's data points from the conic it accepts.
+    pub max_distance: f64,
+    /// Radius of the largest patches, below the global fit.
+    pub max_radius: f64,
+    /// Radius of the smallest patches (the last level; its patches are always accepted).
+    pub min_radius: f64,
+    /// Patch-centre spacing over the patch radius (in `(0, 1)`).
+    pub spacing: f64,
+    /// Smoothing of a patch's own fit (scaled coordinates): infinite for the least-squares conic,
+    /// finite for a cubic RBF with a quadratic tail ([`CubicRbf::fit_poly`]).
+    pub patch_rho: f64,
+}
+
+impl Default for AdaptiveParams {
+    fn default() -> Self {
+        Self {
+            tolerance: DEFAULT_TOLERANCE,
+            max_distance: DEFAULT_MAX_DISTANCE,
+            max_radius: 32.0,
+            min_radius: 4.0,
+            spacing: 0.5,
+            patch_rho: f64::INFINITY,
+        }
+    }
+}
+
+/// Default [`AdaptiveParams::tolerance`] in `dx`. The `C_sph = C_I` contour of a lattice circle
+/// scatters about the circle by 0.13-0.17 dx RMS (R/dx 10-160, h = dx; 0.38 dx at most), more at
+/// larger R: at 0.2 the global conic is refused on windows of the R/dx 320 circle (and patches
+/// then give 139%); at 0.25 every circle and the ellipse keep it, while the lobed drop and the
+/// square, whose conics miss by dx, are refined.
+pub const DEFAULT_TOLERANCE: f64 = 0.25;
+
+/// Default [`AdaptiveParams::max_distance`] in `dx`: rejects a conic that cuts a corner (the square's
+/// contour stays within 0.12 dx of the particle set's boundary with it, 0.37 dx without).
+pub const DEFAULT_MAX_DISTANCE: f64 = 0.5;
+
+/// How far (units of `dx`) from the interface points the patch conics are trusted; band
+/// particles lie within about 1.5 dx of the interface, inside the untouched `REACH / 2`.
+pub const REACH: f64 = 3.0;
+
+fn distance<const D: usize>(fit: &CubicRbf<D>, x: &Vector<D>, f: f64, scale: f64) -> f64 {
+    let e = fit.eval(x);
+    let g = e.gradient.norm();
+    if g > 0.0 && g.is_finite() {
+        (e.value - f) / (g * scale)
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Whether distances `d` pass: RMS at most `tol` and none above `max`.
+fn passes(d: impl Iterator<Item = f64>, tol: f64, max: f64) -> bool {
+    let (mut s, mut n) = (0.0, 0usize);
+    for v in d {
+        if v.is_nan() || v.abs() > max {
+            return false;
+        }
+        s += v * v;
+        n += 1;
+    }
+    n > 0 && (s / n as f64).sqrt() <= tol
+}
+
+/// Indices of `candidates` at least `min_dist` apart (greedy, in the given order).
+fn thin<const D: usize>(points: &[Vector<D>], candidates: &[usize], min_dist: f64) -> Vec<usize> {
+    let sub: Vec<Vector<D>> = candidates.iter().map(|&k| points[k]).collect();
+    let grid = CellGrid::new(&sub, min_dist);
+    let mut suppressed = vec![false; sub.len()];
+    let mut kept = Vec::new();
+    for i in 0..sub.len() {
+        if suppressed[i] {
+            continue;
+        }
+        kept.push(candidates[i]);
+        grid.for_each_near(&sub, &sub[i], min_dist, |j, _, _| suppressed[j] = true);
+    }
+    kept
+}
+
+/// Fits the scale hierarchy described in the module docs.
+pub(crate) fn fit_adaptive<const D: usize>(
+    points: &[Vector<D>],
+    values: &[f64],
+    scale: f64,
+    ap: AdaptiveParams,
+    degree: usize,
+) -> Result<Fit<D>, InterfaceError> {
+    let bad = |name, value, allowed| InterfaceError::InvalidParameter {
+        name,
+        value,
+        allowed,
+    };
+    if !(ap.tolerance >= 0.0 && ap.tolerance.is_finite()) {
+        return Err(bad(
+            "adaptive.tolerance",
+            ap.tolerance,
+            ">= 0 (units of dx)",
+        ));
+    }
+    if ap.max_distance.is_nan() || ap.max_distance < 0.0 {
+        return Err(bad(
+            "adaptive.max_distance",
+            ap.max_distance,
+            ">= 0 (units of dx)",
+        ));
+    }
+    if !(ap.min_radius > 0.0 && ap.max_radius >= ap.min_radius && ap.max_radius.is_finite()) {
+        return Err(bad(
+            "adaptive.min_radius",
+            ap.min_radius,
+            "> 0 and <= max_radius (units of dx)",
+        ));
+    }
+    if !(ap.spacing > 0.0 && ap.spacing < 1.0) {
+        return Err(bad("adaptive.spacing", ap.spacing, "in (0, 1)"));
+    }
+    let m = points.len();
+    let origin = points.iter().sum::<Vector<D>>() / m.max(1) as f64;
+    let global = CubicRbf::fit_polynomial(points, values, origin, scale, degree)?;
+    // The distance test uses the points on the interface level when there are such points (the
+    // centres of the normal triples): the least-squares conic of lattice data has a smaller slope
+    // than the data (the contour points scatter by about 0.15 dx across the interface, which
+    // attenuates the fitted slope), so the off-level points sit at a spurious distance from
+    // their level sets.
+    let on_level: Vec<bool> = values
+        .iter()
+        .map(|f| (f - C_INTERFACE).abs() < 1e-12)
+        .collect();
+    let n_on = on_level.iter().filter(|&&b| b).count();
+    let tested: Vec<bool> = if 10 * n_on >= m {
+        on_level
+    } else {
+        vec![true; m]
+    };
+    let d_global: Vec<f64> = points
+        .par_iter()
+        .zip(values)
+        .map(|(x, &f)| distance(&global, x, f, scale))
+        .collect();
+
+    let mut radii = vec![ap.max_radius];
+    while radii[radii.len() - 1] * 0.5 > ap.min_radius * (1.0 + 1e-9) {
+        let r = radii[radii.len() - 1] * 0.5;
+        radii.push(r);
+    }
+    if radii[radii.len() - 1] > ap.min_radius {
+        radii.push(ap.min_radius);
+    }
+
+    let mut covered = vec![false; m];
+    let mut patches: Vec<(Vector<D>, f64, CubicRbf<D>)> = Vec::new();
+    let mut all_global = true;
+    for (level, &r_dx) in radii.iter().enumerate() {
+        let last = level + 1 == radii.len();
+        let uncovered: Vec<usize> = (0..m).filter(|&k| !covered[k]).collect();
+        if uncovered.is_empty() {
+            break;
+        }
+        let r = r_dx * scale;
+        let step = ap.spacing * r;
+        let centres = thin(points, &uncovered, step);
+        let grid = CellGrid::new(points, r);
+        let accepted: Vec<(usize, Option<CubicRbf<D>>)> = centres
+            .par_iter()
+            .filter_map(|&c| {
+                let mut idx = Vec::new();
+                grid.for_each_near(points, &points[c], r, |j, _, _| idx.push(j));
+                let global_ok = passes(
+                    idx.iter().filter(|&&k| tested[k]).map(|&k| d_global[k]),
+                    ap.tolerance,
+                    ap.max_distance,
+                );
+                if global_ok {
+                    return Some((c, None));
+                }
+                let pts: Vec<Vector<D>> = idx.iter().map(|&k| points[k]).collect();
+                let vals: Vec<f64> = idx.iter().map(|&k| values[k]).collect();
+                let own = if ap.patch_rho.is_finite() {
+                    CubicRbf::fit_poly(
+                        &pts,
+                        &vals,
+                        points[c],
+                        scale,
+                        super::RhoChoice::Fixed(ap.patch_rho),
+                        degree,
+                    )
+                } else {
+                    CubicRbf::fit_polynomial(&pts, &vals, points[c], scale, degree)
+                }
+                .ok()?;
+                let fits = passes(
+                    idx.iter()
+                        .filter(|&&k| tested[k])
+                        .map(|&k| distance(&own, &points[k], values[k], scale)),
+                    ap.tolerance,
+                    ap.max_distance,
+                );
+                (last || fits).then_some((c, Some(own)))
+            })
+            .collect();
+        let cgrid = CellGrid::new(points, step);
+        for (c, own) in accepted {
+            cgrid.for_each_near(points, &points[c], step, |j, _, _| covered[j] = true);
+            all_global &= own.is_none();
+            patches.push((points[c], r, own.unwrap_or_else(|| global.clone())));
+        }
+    }
+    if all_global || patches.is_empty() {
+        return Ok(Fit::Global(global));
+    }
+    let interface: Vec<Vector<D>> = (0..m).filter(|&k| tested[k]).map(|k| points[k]).collect();
+    Ok(Fit::Local(PartitionOfUnity::from_patches(
+        patches,
+        interface,
+        REACH * scale,
+    )))
+}
