@@ -86,6 +86,9 @@ enum StudyArg {
     Square,
     Laplace,
     Currents,
+    Oscillation,
+    Timestep,
+    Smoothing,
     All,
 }
 
@@ -430,15 +433,21 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
             StudyArg::Square => "square",
             StudyArg::Laplace => "laplace",
             StudyArg::Currents => "currents",
+            StudyArg::Oscillation => "oscillation",
+            StudyArg::Timestep => "timestep",
+            StudyArg::Smoothing => "smoothing",
             StudyArg::All => "all",
         },
         if quick { " --quick" } else { "" }
     );
     type Study = fn(&validate::ValidateOptions) -> std::io::Result<validate::StudyOutput>;
-    let studies: [(StudyArg, &str, Study); 3] = [
+    let studies: [(StudyArg, &str, Study); 6] = [
         (StudyArg::Square, "square", validate::square),
         (StudyArg::Laplace, "laplace", validate::laplace),
         (StudyArg::Currents, "currents", validate::currents),
+        (StudyArg::Oscillation, "oscillation", validate::oscillation),
+        (StudyArg::Timestep, "timestep", validate::timestep),
+        (StudyArg::Smoothing, "smoothing", validate::smoothing),
     ];
     for (kind, name, f) in studies {
         if study != StudyArg::All && study != kind {

@@ -391,3 +391,854 @@ pub fn write_summary(path: &Path, rows: &[Row]) -> std::io::Result<()> {
     }
     std::fs::write(path, s)
 }
+
+// ---------------------------------------------------------------------------------------------
+// Oscillating drop (paper Section V-B) and the largest stable time step.
+
+/// Radius of the paper's oscillating drop, m.
+pub const OSC_RADIUS: f64 = 4.8e-3;
+/// Density of the paper's oscillating drop, kg/m^3.
+pub const OSC_DENSITY: f64 = 1000.0;
+/// `r0` of the initial field. The paper prints `r0 = 5/3e-4 m` beside `R = 4.8e-3 m`; the field's
+/// radial velocity on the drop's edge is `U0 (R/r0) exp(-R/r0) cos 2 theta` (pure mode 2 for any
+/// `r0`), which with the printed value is `3e-13 U0`: nothing would move. We read it as the same
+/// digits one decade up, `r0 = 5/3e-3 m = R / 2.88`, whose edge velocity is `0.161 U0 cos 2 theta`.
+pub const OSC_R0: f64 = 5.0e-3 / 3.0;
+/// Viscosity of the linear-theory runs, Pa s: `gamma / omega <= 0.133` from sigma = 0.0125 up.
+pub const OSC_VISCOSITY: f64 = 0.02;
+/// The surface-tension coefficients of the period study, N/m (a factor 16).
+pub const OSC_SIGMAS: [f64; 5] = [0.0125, 0.025, 0.05, 0.1, 0.2];
+/// `U0` at sigma = 0.05 of the linear-theory runs; scaled with `sqrt(sigma)` so that the
+/// amplitude `~ U0 / omega` is the same fraction of `R` (about 3%) at every sigma.
+pub const OSC_U0_REF: f64 = 0.05;
+
+/// One oscillating-drop run.
+#[derive(Clone, Debug)]
+pub struct OscillationSpec {
+    /// `"rbf"`, `"morris"` or `"none"`.
+    pub model: String,
+    pub sigma: f64,
+    pub viscosity: f64,
+    pub u0: f64,
+    pub r0: f64,
+    pub radius: f64,
+    /// `R / dx`.
+    pub resolution: f64,
+    pub end: f64,
+    /// A fixed step (else the solver's limits).
+    pub fixed_dt: Option<f64>,
+    /// Particle shifting (see [`oscillation`]).
+    pub shifting: bool,
+}
+
+impl OscillationSpec {
+    /// The linear-theory run of `model` at `sigma` and `R/dx = resolution`, to `periods` analytic
+    /// damped periods.
+    pub fn linear(model: &str, sigma: f64, resolution: f64, periods: f64) -> Self {
+        Self {
+            model: model.into(),
+            sigma,
+            viscosity: OSC_VISCOSITY,
+            u0: OSC_U0_REF * (sigma / 0.05).sqrt(),
+            r0: OSC_R0,
+            radius: OSC_RADIUS,
+            resolution,
+            end: periods * damped_period(sigma, OSC_VISCOSITY, OSC_DENSITY, OSC_RADIUS),
+            fixed_dt: None,
+            shifting: true,
+        }
+    }
+
+    /// The speed at which a run is stopped as blown up: ten capillary speeds
+    /// `sqrt(sigma / (rho R))`, or five `U0` if larger (the field's peak speed is `U0 / e`).
+    pub fn max_speed(&self) -> f64 {
+        (10.0 * (self.sigma / (OSC_DENSITY * self.radius)).sqrt()).max(5.0 * self.u0.abs())
+    }
+
+    /// Particle spacing.
+    pub fn spacing(&self) -> f64 {
+        self.radius / self.resolution
+    }
+
+    /// The case.
+    pub fn case(&self) -> Case<2> {
+        let dx = self.spacing();
+        let fixed = match self.fixed_dt {
+            Some(dt) => format!("fixed_dt = {dt:e}\n"),
+            None => String::new(),
+        };
+        let text = format!(
+            r#"
+dimension = 2
+[fluid]
+density = {rho:e}
+viscosity = {mu:e}
+surface_tension = {sigma:e}
+[particles]
+spacing = {dx:e}
+shape = {{ kind = "circle", center = [0.0, 0.0], radius = {r:e} }}
+[initial_velocity]
+kind = "oscillation"
+u0 = {u0:e}
+r0 = {r0:e}
+[surface_tension]
+model = "{model}"
+[time]
+end = {end:e}
+{fixed}[numerics]
+shifting = {shifting}
+max_speed = {vmax:e}
+[output]
+vtk = false
+"#,
+            rho = OSC_DENSITY,
+            mu = self.viscosity,
+            sigma = self.sigma,
+            r = self.radius,
+            u0 = self.u0,
+            r0 = self.r0,
+            model = self.model,
+            end = self.end,
+            shifting = self.shifting,
+            vmax = self.max_speed(),
+        );
+        case::parse(&text)
+            .and_then(|c| c.validate::<2>("oscillating_drop"))
+            .expect("the oscillation cases are valid")
+    }
+}
+
+/// `omega` of the 2D mode-2 oscillation, `omega^2 = 6 sigma / (rho R^3)`.
+pub fn oscillation_omega(sigma: f64, rho: f64, radius: f64) -> f64 {
+    (6.0 * sigma / (rho * radius.powi(3))).sqrt()
+}
+
+/// Viscous damping rate of mode 2 in 2D, `gamma = 4 nu / R^2`.
+pub fn oscillation_gamma(mu: f64, rho: f64, radius: f64) -> f64 {
+    4.0 * mu / (rho * radius * radius)
+}
+
+/// The damped period `2 pi / sqrt(omega^2 - gamma^2)` (NaN when overdamped).
+pub fn damped_period(sigma: f64, mu: f64, rho: f64, radius: f64) -> f64 {
+    let w = oscillation_omega(sigma, rho, radius);
+    let g = oscillation_gamma(mu, rho, radius);
+    let w2 = w * w - g * g;
+    if w2 > 0.0 {
+        2.0 * std::f64::consts::PI / w2.sqrt()
+    } else {
+        f64::NAN
+    }
+}
+
+/// The time series of one oscillating-drop run.
+#[derive(Clone, Debug, Default)]
+pub struct OscillationTrace {
+    pub time: Vec<f64>,
+    /// Centre of mass of the upper-right quadrant (`x > cx`, `y > cy`), relative to the drop's
+    /// centroid.
+    pub quadrant: Vec<(f64, f64)>,
+    /// Mode-2 deformation `mean((x - cx)^2 - (y - cy)^2) / R^2`, equal to `a / R` for an edge
+    /// `r = R + a cos 2 theta` (to first order in `a`).
+    pub deformation: Vec<f64>,
+    pub kinetic_energy: Vec<f64>,
+    /// Why the run stopped early, if it did.
+    pub error: Option<String>,
+    pub steps: usize,
+    pub wall_seconds: f64,
+}
+
+impl OscillationTrace {
+    /// Largest `|deformation|`: the amplitude `a / R`.
+    pub fn amplitude(&self) -> f64 {
+        self.deformation.iter().fold(0.0, |m, d| m.max(d.abs()))
+    }
+
+    /// Largest kinetic energy over its initial value.
+    pub fn peak_kinetic_energy_ratio(&self) -> f64 {
+        let k0 = self.kinetic_energy.first().copied().unwrap_or(0.0);
+        let peak = self.kinetic_energy.iter().cloned().fold(0.0, f64::max);
+        if k0 > 0.0 { peak / k0 } else { f64::INFINITY }
+    }
+
+    /// The damped-sine fit of the quadrant's `x` centre of mass.
+    pub fn period_fit(&self) -> Option<PeriodFit> {
+        let x: Vec<f64> = self.quadrant.iter().map(|q| q.0).collect();
+        fit_damped_sine(&self.time, &x)
+    }
+}
+
+/// Runs one oscillating drop; a run that goes unstable is returned with its `error` set.
+pub fn run_oscillation(spec: &OscillationSpec, dir: &Path) -> std::io::Result<OscillationTrace> {
+    let case = spec.case();
+    let mut tr = OscillationTrace::default();
+    let r2 = spec.radius * spec.radius;
+    let start = Instant::now();
+    let result = run(&case, &quiet(dir), |sim, _| {
+        let p = &sim.particles;
+        let c = p.centroid();
+        let (mut qx, mut qy, mut nq, mut d) = (0.0, 0.0, 0usize, 0.0);
+        for x in &p.pos {
+            let (dx, dy) = (x[0] - c[0], x[1] - c[1]);
+            d += dx * dx - dy * dy;
+            if dx > 0.0 && dy > 0.0 {
+                qx += dx;
+                qy += dy;
+                nq += 1;
+            }
+        }
+        let nq = nq.max(1) as f64;
+        tr.time.push(sim.time);
+        tr.quadrant.push((qx / nq, qy / nq));
+        tr.deformation.push(d / (p.len().max(1) as f64 * r2));
+        tr.kinetic_energy.push(p.kinetic_energy());
+        tr.steps = sim.step_count;
+    });
+    tr.wall_seconds = start.elapsed().as_secs_f64();
+    match result {
+        Ok(_) => {}
+        Err(crate::run::RunError::Sim { error, .. }) => tr.error = Some(error.to_string()),
+        Err(crate::run::RunError::Io(e)) => return Err(e),
+    }
+    Ok(tr)
+}
+
+/// A damped sine `c + A exp(-g t) sin(w t + phi)` fitted to a signal.
+#[derive(Clone, Copy, Debug)]
+pub struct PeriodFit {
+    /// `2 pi / w`.
+    pub period: f64,
+    /// `g`.
+    pub damping: f64,
+    pub amplitude: f64,
+    pub offset: f64,
+    /// RMS residual over the amplitude.
+    pub relative_residual: f64,
+    /// The period from the first and last zero crossings of `x - mean(x)`.
+    pub crossing_period: f64,
+    /// Zero crossings seen.
+    pub crossings: usize,
+}
+
+/// Least-squares fit of `c + exp(-g t) (a sin w t + b cos w t)`: linear in `(c, a, b)` for each
+/// `(w, g)`, which a Nelder-Mead search minimises from the zero-crossing estimate. `None` when the
+/// signal crosses its mean fewer than three times (less than a period).
+pub fn fit_damped_sine(t: &[f64], x: &[f64]) -> Option<PeriodFit> {
+    let n = t.len().min(x.len());
+    if n < 10 {
+        return None;
+    }
+    let mean = x[..n].iter().sum::<f64>() / n as f64;
+    let mut crossings = Vec::new();
+    for k in 1..n {
+        let (a, b) = (x[k - 1] - mean, x[k] - mean);
+        if (a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0) {
+            let f = if a != b { a / (a - b) } else { 0.5 };
+            crossings.push(t[k - 1] + f * (t[k] - t[k - 1]));
+        }
+    }
+    if crossings.len() < 3 {
+        return None;
+    }
+    let crossing_period =
+        2.0 * (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    let lsq = |w: f64, g: f64| -> (f64, [f64; 3]) {
+        let mut m = nalgebra::Matrix3::<f64>::zeros();
+        let mut r = nalgebra::Vector3::<f64>::zeros();
+        let basis = |s: f64| {
+            let e = (-g * s).exp();
+            nalgebra::Vector3::new(1.0, e * (w * s).sin(), e * (w * s).cos())
+        };
+        for k in 0..n {
+            let b = basis(t[k]);
+            m += b * b.transpose();
+            r += b * x[k];
+        }
+        let Some(coef) = m.lu().solve(&r) else {
+            return (f64::INFINITY, [0.0; 3]);
+        };
+        let ss: f64 = (0..n)
+            .map(|k| (x[k] - basis(t[k]).dot(&coef)).powi(2))
+            .sum();
+        (ss, [coef[0], coef[1], coef[2]])
+    };
+    let w0 = 2.0 * std::f64::consts::PI / crossing_period;
+    let f = |p: [f64; 2]| {
+        if p[0] > 0.0 {
+            lsq(p[0], p[1]).0
+        } else {
+            f64::INFINITY
+        }
+    };
+    let best = nelder_mead(f, [w0, 0.0], [0.05 * w0, 0.05 * w0], 400);
+    let (ss, coef) = lsq(best[0], best[1]);
+    let amplitude = coef[1].hypot(coef[2]);
+    Some(PeriodFit {
+        period: 2.0 * std::f64::consts::PI / best[0],
+        damping: best[1],
+        amplitude,
+        offset: coef[0],
+        relative_residual: (ss / n as f64).sqrt() / amplitude.max(1e-300),
+        crossing_period,
+        crossings: crossings.len(),
+    })
+}
+
+/// Nelder-Mead minimisation in two variables.
+fn nelder_mead(
+    f: impl Fn([f64; 2]) -> f64,
+    x0: [f64; 2],
+    step: [f64; 2],
+    iters: usize,
+) -> [f64; 2] {
+    let mut s = [x0, [x0[0] + step[0], x0[1]], [x0[0], x0[1] + step[1]]];
+    let mut v = s.map(&f);
+    let lerp =
+        |a: [f64; 2], b: [f64; 2], t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+    for _ in 0..iters {
+        let mut idx = [0, 1, 2];
+        idx.sort_by(|&i, &j| v[i].total_cmp(&v[j]));
+        s = idx.map(|i| s[i]);
+        v = idx.map(|i| v[i]);
+        let size =
+            (s[2][0] - s[0][0]).abs().max((s[1][0] - s[0][0]).abs()) / s[0][0].abs().max(1e-300);
+        if size < 1e-10 {
+            break;
+        }
+        let c = lerp(s[0], s[1], 0.5);
+        let xr = lerp(c, s[2], -1.0);
+        let fr = f(xr);
+        if fr < v[0] {
+            let xe = lerp(c, s[2], -2.0);
+            let fe = f(xe);
+            if fe < fr {
+                (s[2], v[2]) = (xe, fe);
+            } else {
+                (s[2], v[2]) = (xr, fr);
+            }
+        } else if fr < v[1] {
+            (s[2], v[2]) = (xr, fr);
+        } else {
+            let xc = if fr < v[2] {
+                lerp(c, xr, 0.5)
+            } else {
+                lerp(c, s[2], 0.5)
+            };
+            let fc = f(xc);
+            if fc < v[2].min(fr) {
+                (s[2], v[2]) = (xc, fc);
+            } else {
+                for k in 1..3 {
+                    s[k] = lerp(s[0], s[k], 0.5);
+                    v[k] = f(s[k]);
+                }
+            }
+        }
+    }
+    let k = (0..3).min_by(|&i, &j| v[i].total_cmp(&v[j])).unwrap_or(0);
+    s[k]
+}
+
+/// Least-squares slope of `ln y` against `ln x` over the finite, positive pairs (NaN with fewer
+/// than two).
+pub fn log_log_slope(points: &[(f64, f64)]) -> f64 {
+    let p: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(x, y)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0)
+        .map(|(x, y)| (x.ln(), y.ln()))
+        .collect();
+    if p.len() < 2 {
+        return f64::NAN;
+    }
+    let n = p.len() as f64;
+    let mx = p.iter().map(|q| q.0).sum::<f64>() / n;
+    let my = p.iter().map(|q| q.1).sum::<f64>() / n;
+    let sxy: f64 = p.iter().map(|q| (q.0 - mx) * (q.1 - my)).sum();
+    let sxx: f64 = p.iter().map(|q| (q.0 - mx).powi(2)).sum();
+    sxy / sxx
+}
+
+fn fmt_or(v: f64, digits: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.digits$e}")
+    } else {
+        "-".into()
+    }
+}
+
+fn pct(v: f64) -> String {
+    if v.is_finite() {
+        format!("{:.1}%", 100.0 * v)
+    } else {
+        "-".into()
+    }
+}
+
+/// Oscillating drop (paper Section V-B): the quadrant's centre of mass against time (Fig. 10), the
+/// period against sigma for both models (Fig. 11) with the fitted exponent, and the paper's own
+/// parameters. `R/dx = 20` (10 with `--quick`), steps from the solver's limits.
+pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
+    let ratio = if opts.quick { 10.0 } else { 20.0 };
+    let periods = 2.25;
+    let mut out = StudyOutput::default();
+    let dir = opts.out_dir.join("runs");
+    let (rho, r) = (OSC_DENSITY, OSC_RADIUS);
+    let g = oscillation_gamma(OSC_VISCOSITY, rho, r);
+    let _ = writeln!(
+        out.report,
+        "## Oscillating drop\n\nCircular drop R = {r:e} m, rho = {rho}, R/dx = {ratio}, given the divergence-free mode-2 field (DESIGN.md) with r0 = 5/3e-3 m = R/{:.2}. The paper prints r0 = 5/3e-4 m; with it the radial velocity on the edge, U0 (R/r0) exp(-R/r0) cos 2 theta, is 3e-13 U0, so we read the exponent as a slip: r0 = 5/3e-3 m keeps the paper's digits and gives an edge velocity 0.161 U0 cos 2 theta, a pure mode 2. Linear-theory runs: mu = {OSC_VISCOSITY} Pa s (gamma = 4 nu/R^2 = {g:.3} 1/s), U0 = {OSC_U0_REF} sqrt(sigma/0.05) m/s so that the amplitude ~ U0/omega is the same fraction of R at every sigma; run to {periods} analytic periods; time step from the solver's limits (cfl 0.25, capillary 0.25); particle shifting on (without it the outer particle row compresses to C_sph > 0.98 within 0.01-0.05 s and the RBF reconstruction finds no interface). Period: least-squares damped sine `c + A exp(-g t) sin(w t + phi)` fitted to the quadrant's x centre of mass over the whole run; the zero-crossing period is given beside it. Amplitude: max |mean((x-cx)^2 - (y-cy)^2)| / R^2, which is a/R for an edge r = R + a cos 2 theta.\n",
+        r / OSC_R0
+    );
+    let _ = writeln!(
+        out.report,
+        "| model | sigma (N/m) | gamma/omega | U0 (m/s) | amplitude a/R | period fit (s) | zero-crossing period (s) | analytic 2pi/sqrt(w^2-g^2) (s) | error | fitted damping (1/s) | steps | run time (s) | note |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    );
+    let mut t_series = Vec::new();
+    let mut quad_series = Vec::new();
+    let mut csv =
+        String::from("run,model,sigma,time,x_quadrant,y_quadrant,deformation,kinetic_energy\n");
+    let mut exponents = Vec::new();
+    for model in MODELS {
+        let mut pts = Vec::new();
+        for &sigma in &OSC_SIGMAS {
+            let spec = OscillationSpec::linear(model, sigma, ratio, periods);
+            let tr = run_oscillation(&spec, &dir)?;
+            let fit = if tr.error.is_none() {
+                tr.period_fit()
+            } else {
+                None
+            };
+            let analytic = damped_period(sigma, spec.viscosity, rho, r);
+            let simulated = fit.map(|f| f.period).unwrap_or(f64::NAN);
+            let row = Row {
+                study: "oscillation".into(),
+                model: model.into(),
+                case: format!("linear_sigma_{sigma}"),
+                resolution: ratio,
+                quantity: "period".into(),
+                simulated,
+                analytic,
+            };
+            let note = match (&tr.error, &fit) {
+                (Some(e), _) => format!("stopped: {e}"),
+                (None, None) => "fewer than 3 zero crossings".into(),
+                (None, Some(f)) => format!("fit residual {:.0}% of A", 100.0 * f.relative_residual),
+            };
+            eprintln!(
+                "  oscillation {model} sigma {sigma}: period {simulated:.5e} s vs {analytic:.5e} s ({}), a/R {:.3}, {:.0} s",
+                pct(row.rel_error()),
+                tr.amplitude(),
+                tr.wall_seconds
+            );
+            let _ = writeln!(
+                out.report,
+                "| {model} | {sigma} | {:.3} | {:.4} | {:.4} | {} | {} | {analytic:.4e} | {} | {} | {} | {:.0} | {note} |",
+                g / oscillation_omega(sigma, rho, r),
+                spec.u0,
+                tr.amplitude(),
+                fmt_or(simulated, 4),
+                fmt_or(fit.map(|f| f.crossing_period).unwrap_or(f64::NAN), 4),
+                pct(row.rel_error()),
+                fmt_or(fit.map(|f| f.damping).unwrap_or(f64::NAN), 3),
+                tr.steps,
+                tr.wall_seconds
+            );
+            out.rows.push(row);
+            out.rows.push(Row {
+                study: "oscillation".into(),
+                model: model.into(),
+                case: format!("linear_sigma_{sigma}"),
+                resolution: ratio,
+                quantity: "amplitude_over_radius".into(),
+                simulated: tr.amplitude(),
+                analytic: f64::NAN,
+            });
+            pts.push((sigma, simulated));
+            let name = format!("{model}_sigma_{sigma}");
+            push_trace_csv(&mut csv, &name, model, sigma, &tr);
+            if sigma == 0.05 {
+                quad_series.push(Series {
+                    name: format!("{model} x"),
+                    points: tr
+                        .time
+                        .iter()
+                        .zip(&tr.quadrant)
+                        .map(|(t, q)| (*t, q.0 / r))
+                        .collect(),
+                    markers: false,
+                });
+                quad_series.push(Series {
+                    name: format!("{model} y"),
+                    points: tr
+                        .time
+                        .iter()
+                        .zip(&tr.quadrant)
+                        .map(|(t, q)| (*t, q.1 / r))
+                        .collect(),
+                    markers: false,
+                });
+            }
+        }
+        let slope = log_log_slope(&pts);
+        exponents.push((model, slope, pts.iter().filter(|p| p.1.is_finite()).count()));
+        out.rows.push(Row {
+            study: "oscillation".into(),
+            model: model.into(),
+            case: "linear".into(),
+            resolution: ratio,
+            quantity: "period_exponent".into(),
+            simulated: slope,
+            analytic: -0.5,
+        });
+        t_series.push(Series {
+            name: format!("{model} (simulated)"),
+            points: pts,
+            markers: true,
+        });
+    }
+    let analytic_pts: Vec<(f64, f64)> = OSC_SIGMAS
+        .iter()
+        .map(|&s| (s, damped_period(s, OSC_VISCOSITY, rho, r)))
+        .collect();
+    let analytic_slope = log_log_slope(&analytic_pts);
+    t_series.push(Series {
+        name: "analytic (damped)".into(),
+        points: analytic_pts,
+        markers: true,
+    });
+    let _ = writeln!(
+        out.report,
+        "\nExponent of T against sigma (least squares of ln T on ln sigma, over the runs that gave a period); the damped analytic periods themselves give {analytic_slope:.4} (the inviscid law -0.5):\n\n| model | exponent | vs -0.5 | periods used |\n| --- | --- | --- | --- |"
+    );
+    for (model, slope, used) in &exponents {
+        let _ = writeln!(
+            out.report,
+            "| {model} | {} | {} | {used} of {} |",
+            if slope.is_finite() {
+                format!("{slope:.4}")
+            } else {
+                "-".into()
+            },
+            if slope.is_finite() {
+                format!("{:+.4}", slope + 0.5)
+            } else {
+                "-".into()
+            },
+            OSC_SIGMAS.len()
+        );
+    }
+
+    // The paper's own parameters.
+    let sigma = 0.05;
+    let mu = 0.1;
+    let mut spec = OscillationSpec::linear("rbf", sigma, ratio, periods);
+    spec.viscosity = mu;
+    spec.u0 = 0.6;
+    spec.end = periods * damped_period(sigma, mu, rho, r);
+    let tr = run_oscillation(&spec, &dir)?;
+    let fit = if tr.error.is_none() {
+        tr.period_fit()
+    } else {
+        None
+    };
+    let analytic = damped_period(sigma, mu, rho, r);
+    let row = Row {
+        study: "oscillation".into(),
+        model: "rbf".into(),
+        case: "paper_parameters".into(),
+        resolution: ratio,
+        quantity: "period".into(),
+        simulated: fit.map(|f| f.period).unwrap_or(f64::NAN),
+        analytic,
+    };
+    eprintln!(
+        "  oscillation paper parameters rbf: period {:.5e} s vs {analytic:.5e} s, a/R {:.3}, {:.0} s",
+        row.simulated,
+        tr.amplitude(),
+        tr.wall_seconds
+    );
+    let _ = writeln!(
+        out.report,
+        "\nPaper parameters (rbf): mu = {mu}, U0 = 0.6 m/s, sigma = {sigma}, r0 = 5/3e-3 m, gamma/omega = {:.3}; amplitude a/R = {:.3} (far from linear), period {} s (zero crossings {} s) against the linear damped {analytic:.4e} s ({}), fitted damping {} 1/s against gamma = {:.3} 1/s; {} steps, {:.0} s{}.\n",
+        oscillation_gamma(mu, rho, r) / oscillation_omega(sigma, rho, r),
+        tr.amplitude(),
+        fmt_or(row.simulated, 4),
+        fmt_or(fit.map(|f| f.crossing_period).unwrap_or(f64::NAN), 4),
+        pct(row.rel_error()),
+        fmt_or(fit.map(|f| f.damping).unwrap_or(f64::NAN), 3),
+        oscillation_gamma(mu, rho, r),
+        tr.steps,
+        tr.wall_seconds,
+        match &tr.error {
+            Some(e) => format!("; stopped: {e}"),
+            None => String::new(),
+        }
+    );
+    out.rows.push(row);
+    push_trace_csv(&mut csv, "paper_parameters", "rbf", sigma, &tr);
+    let paper_series = vec![
+        Series {
+            name: "x".into(),
+            points: tr
+                .time
+                .iter()
+                .zip(&tr.quadrant)
+                .map(|(t, q)| (*t, q.0 / r))
+                .collect(),
+            markers: false,
+        },
+        Series {
+            name: "y".into(),
+            points: tr
+                .time
+                .iter()
+                .zip(&tr.quadrant)
+                .map(|(t, q)| (*t, q.1 / r))
+                .collect(),
+            markers: false,
+        },
+    ];
+
+    let csv_path = opts.out_dir.join("oscillation_quadrant.csv");
+    std::fs::write(&csv_path, csv)?;
+    let figs = [
+        (
+            "oscillation_quadrant_paper.png",
+            "upper-right quadrant centre of mass, paper parameters, rbf (Fig. 10)",
+            "centre of mass / R",
+            paper_series,
+            false,
+        ),
+        (
+            "oscillation_quadrant.png",
+            "upper-right quadrant centre of mass, sigma = 0.05, mu = 0.02",
+            "centre of mass / R",
+            quad_series,
+            false,
+        ),
+        (
+            "oscillation_period.png",
+            "oscillation period against sigma (Fig. 11)",
+            "period (s)",
+            t_series,
+            true,
+        ),
+    ];
+    for (file, title, ylabel, series, log) in figs {
+        let fig = opts.out_dir.join(file);
+        let xlabel = if log { "sigma (N/m)" } else { "t (s)" };
+        if series.iter().any(|s| !s.points.is_empty()) {
+            plot::lines(&fig, title, xlabel, ylabel, &series, log, log)
+                .map_err(std::io::Error::other)?;
+            out.figures.push(fig);
+        }
+    }
+    let _ = writeln!(
+        out.report,
+        "Time series of every run (every step): `oscillation_quadrant.csv`.\n"
+    );
+    Ok(out)
+}
+
+fn push_trace_csv(csv: &mut String, run: &str, model: &str, sigma: f64, tr: &OscillationTrace) {
+    for k in 0..tr.time.len() {
+        let _ = writeln!(
+            csv,
+            "{run},{model},{sigma},{:e},{:e},{:e},{:e},{:e}",
+            tr.time[k], tr.quadrant[k].0, tr.quadrant[k].1, tr.deformation[k], tr.kinetic_energy[k]
+        );
+    }
+}
+
+/// The capillary time-step limit with coefficient 1, `sqrt(rho h^3 / (2 pi sigma))`.
+pub fn capillary_time(rho: f64, h: f64, sigma: f64) -> f64 {
+    (rho * h.powi(3) / (2.0 * std::f64::consts::PI * sigma)).sqrt()
+}
+
+/// The multiples of the capillary limit that [`timestep`] tries, in order.
+pub const TIMESTEP_MULTIPLES: [f64; 11] =
+    [0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0];
+
+/// Largest stable time step of each model, as a multiple `c` of the capillary limit: the
+/// oscillating drop (sigma = 0.05, mu = 0.02, U0 = 0.1) with `fixed_dt = c t_cap` for two capillary
+/// times `sqrt(rho R^3 / sigma)` of the drop. Stable: the run finishes (no instability stop) and
+/// the kinetic energy never exceeds twice its initial value (the energy of the drop can only fall).
+/// Each model stops at its first unstable `c`.
+pub fn timestep(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
+    let ratio = if opts.quick { 10.0 } else { 20.0 };
+    let (sigma, mu, u0) = (0.05, OSC_VISCOSITY, 0.1);
+    let dx = OSC_RADIUS / ratio;
+    let t_cap = capillary_time(OSC_DENSITY, dx, sigma);
+    let t_drop = (OSC_DENSITY * OSC_RADIUS.powi(3) / sigma).sqrt();
+    let end = 2.0 * t_drop;
+    let dir = opts.out_dir.join("runs");
+    let mut out = StudyOutput::default();
+    let _ = writeln!(
+        out.report,
+        "## Largest stable time step\n\nOscillating drop R = {OSC_RADIUS:e} m, R/dx = {ratio} (h = dx), sigma = {sigma}, mu = {mu}, U0 = {u0}, r0 = 5/3e-3 m, particle shifting on, `fixed_dt = c t_cap` with t_cap = sqrt(rho h^3/(2 pi sigma)) = {t_cap:.3e} s, run to 2 sqrt(rho R^3/sigma) = {end:.3e} s. Stable: no instability stop and max KE <= 2 KE(0). Each model stops at its first unstable c (`none`: no surface tension, the same field, as a reference).\n\n| model | c | steps | max KE / KE(0) | outcome | run time (s) |\n| --- | --- | --- | --- | --- | --- |"
+    );
+    let mut summary = Vec::new();
+    for model in ["rbf", "morris", "none"] {
+        let mut best = f64::NAN;
+        let mut first_bad = f64::NAN;
+        for &c in &TIMESTEP_MULTIPLES {
+            let spec = OscillationSpec {
+                model: model.into(),
+                sigma,
+                viscosity: mu,
+                u0,
+                r0: OSC_R0,
+                radius: OSC_RADIUS,
+                resolution: ratio,
+                end,
+                fixed_dt: Some(c * t_cap),
+                shifting: true,
+            };
+            let tr = run_oscillation(&spec, &dir)?;
+            let ke = tr.peak_kinetic_energy_ratio();
+            let stable = tr.error.is_none() && ke <= 2.0;
+            let outcome = match &tr.error {
+                Some(e) => format!("unstable: {e}"),
+                None if !stable => "unstable: kinetic energy grew".into(),
+                None => "stable".into(),
+            };
+            eprintln!(
+                "  timestep {model} c = {c}: {outcome} (KE/KE0 {ke:.2}, {:.0} s)",
+                tr.wall_seconds
+            );
+            let _ = writeln!(
+                out.report,
+                "| {model} | {c} | {} | {ke:.3} | {outcome} | {:.1} |",
+                tr.steps, tr.wall_seconds
+            );
+            if stable {
+                best = c;
+            } else {
+                first_bad = c;
+                break;
+            }
+        }
+        summary.push((model, best, first_bad));
+        out.rows.push(Row {
+            study: "timestep".into(),
+            model: model.into(),
+            case: "oscillating_drop".into(),
+            resolution: ratio,
+            quantity: "max_stable_dt_over_capillary".into(),
+            simulated: best,
+            analytic: f64::NAN,
+        });
+    }
+    let _ = writeln!(
+        out.report,
+        "\n| model | largest stable c | first unstable c |\n| --- | --- | --- |"
+    );
+    for (model, best, bad) in summary {
+        let _ = writeln!(
+            out.report,
+            "| {model} | {} | {} |",
+            if best.is_finite() {
+                format!("{best}")
+            } else {
+                "none of the list".into()
+            },
+            if bad.is_finite() {
+                format!("{bad}")
+            } else {
+                "none up to 16".into()
+            },
+        );
+    }
+    out.report.push('\n');
+    Ok(out)
+}
+
+/// The smoothing study (paper Fig. 3): the three-lobed drop `r = R (1 + 0.12 cos 3 theta)`, R/dx = 25,
+/// reconstructed by the global RBF fit at three smoothings (interpolation, a trade-off, too smooth)
+/// and by the default adaptive fit; curvature error and contour distance from the true shape.
+pub fn smoothing(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
+    use crate::interface::shapes::{
+        contour_max_distance, curvature_error, lobed_drop, mean_abs_curvature,
+    };
+    use crate::interface::{SolverKind, rho_from_eta};
+    let ratio = 25.0;
+    let (particles, curve) = lobed_drop(ratio, 1.0);
+    let mean_k = mean_abs_curvature(&curve);
+    let mut out = StudyOutput::default();
+    let _ = writeln!(
+        out.report,
+        "## Smoothing (paper Fig. 3)\n\nThree-lobed drop r = R (1 + 0.12 cos 3 theta), R/dx = {ratio}, lattice particles, h = dx. Curvature error: RMS over band particles against the curvature at the nearest point of the true curve, relative to the mean |kappa|.\n\n| fit | eta | rho (dx-scaled) | curvature RMS error | contour max distance (dx) |\n| --- | --- | --- | --- | --- |"
+    );
+    let eta_of = |rho: f64| rho / (1.0 + rho);
+    let cases: [(&str, Option<f64>); 4] = [
+        ("global, interpolation", Some(0.0)),
+        ("global, trade-off", Some(eta_of(1e4))),
+        ("global, too smooth", Some(eta_of(1e10))),
+        ("adaptive (default)", None),
+    ];
+    let mut scene = Scene {
+        particles: &particles,
+        ..Default::default()
+    };
+    let truth: Vec<Vector<2>> = (0..=720)
+        .map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / 720.0;
+            let r = ratio * (1.0 + 0.12 * (3.0 * t).cos());
+            Vector::<2>::new(r * t.cos(), r * t.sin())
+        })
+        .collect();
+    scene.curves.push((truth, 4));
+    for (k, (label, eta)) in cases.iter().enumerate() {
+        let mut params = ReconstructionParams::new(1.0);
+        if let Some(e) = eta {
+            params.solver = SolverKind::Global;
+            params.eta = *e;
+        }
+        let rec = reconstruct(&particles, &params).map_err(std::io::Error::other)?;
+        let (rms, _) = curvature_error(&rec.eval_points, &rec.kappa, &rec.in_band, &curve);
+        let contour = rec.contour(0.25);
+        let dist = contour_max_distance(&contour, &curve);
+        let _ = writeln!(
+            out.report,
+            "| {label} | {} | {} | {:.1}% | {dist:.2} |",
+            eta.map(|e| format!("{e}")).unwrap_or_else(|| "-".into()),
+            eta.map(|e| format!("{:.0e}", rho_from_eta(e)))
+                .unwrap_or_else(|| "-".into()),
+            100.0 * rms / mean_k
+        );
+        out.rows.push(Row {
+            study: "smoothing".into(),
+            model: (*label).into(),
+            case: "lobed_drop".into(),
+            resolution: ratio,
+            quantity: "curvature_rms_over_mean".into(),
+            simulated: rms / mean_k,
+            analytic: 0.0,
+        });
+        if k != 3 {
+            for pl in contour.polylines {
+                let mut pts = pl.points.clone();
+                if pl.closed && !pts.is_empty() {
+                    pts.push(pts[0]);
+                }
+                scene.curves.push((pts, k));
+            }
+        }
+    }
+    scene.labels = vec![
+        "interpolation".into(),
+        "trade-off".into(),
+        "too smooth".into(),
+        String::new(),
+        "true shape".into(),
+    ];
+    let fig = opts.out_dir.join("smoothing.png");
+    plot::scene(
+        &fig,
+        "three-lobed drop: C_rbf = 0.5 at three smoothings (Fig. 3)",
+        &scene,
+    )
+    .map_err(std::io::Error::other)?;
+    out.figures.push(fig);
+    out.report.push('\n');
+    Ok(out)
+}

@@ -161,7 +161,12 @@ pub(crate) fn contour_points<const D: usize>(
     let per_particle = k.pow(D as u32);
     let mut candidates: Vec<Vector<D>> = positions
         .par_iter()
-        .filter(|p| sampler.value(p) < 0.98)
+        // A surface particle is one with colour below one or a steep colour gradient: when the
+        // surface row is compressed its colour can exceed one, but its gradient stays large.
+        .filter(|p| {
+            let (c, g) = sampler.value_and_gradient(p);
+            c < 0.98 || g.norm() * crate::kernel::Kernel::h(sampler.kernel()) > 0.1
+        })
         .flat_map_iter(|p| {
             (0..per_particle).filter_map(move |mut id| {
                 let mut x = *p;
