@@ -7,11 +7,12 @@ use meniscus::validate::{OscillationSpec, damped_period, run_oscillation};
 /// (amplitude about 3% of R), 1.3 analytic periods; the period is a damped-sine fit to the
 /// quadrant's centre of mass.
 ///
-/// Ignored: the solver cannot yet run it. Measured (HEAD 644381f): the run stops at step 866,
-/// t = 0.128 s (1.03 analytic periods of the 0.163 s asked) with "no interface found": the outer
-/// particle row is compressed until its C_sph exceeds the 0.98 seed cut of the data-point placement.
+/// Ignored: the solver cannot yet pass it. First the run stopped at t = 0.128 s with "no interface
+/// found" (the outer particle row was compressed until its C_sph exceeded the 0.98 seed cut of the
+/// data-point placement); since surface seeds are also taken by colour gradient the run reaches its
+/// end, but the disordered surface row leaves the quadrant's x without a full period to fit.
 #[test]
-#[ignore = "the rbf drop stops with 'no interface found' at t = 0.128 s, before 1.3 periods"]
+#[ignore = "no full period of the quadrant's centre of mass at R/dx = 10 (surface row disorders)"]
 fn rbf_oscillation_period_at_r_over_dx_10_is_within_5_percent() {
     let mut spec = OscillationSpec::linear("rbf", 0.05, 10.0, 1.3);
     spec.viscosity = 0.08;
