@@ -15,6 +15,7 @@ fn circles(c: &mut Criterion) {
         }
         .lattice(1.0);
         for (name, solver) in [
+            ("adaptive", SolverKind::default()),
             ("global", SolverKind::Global),
             ("local", SolverKind::default_local()),
         ] {
