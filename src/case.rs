@@ -222,6 +222,10 @@ pub struct NumericsSpec {
     pub max_speed: Option<f64>,
     #[serde(default = "default_sort_every")]
     pub sort_every: usize,
+    /// Free-surface particles carry the part of the surface-tension jump outside them (instead of
+    /// p = 0); default on.
+    #[serde(default = "yes")]
+    pub surface_pressure: bool,
 }
 
 fn default_tolerance() -> f64 {
@@ -249,6 +253,7 @@ impl Default for NumericsSpec {
             shifting: ShiftingSpec::default(),
             max_speed: None,
             sort_every: default_sort_every(),
+            surface_pressure: true,
         }
     }
 }
@@ -332,6 +337,7 @@ pub struct Case<const D: usize> {
     pub shifting: Option<ShiftingParams>,
     pub max_speed: Option<f64>,
     pub sort_every: usize,
+    pub surface_pressure: bool,
     pub output_every: f64,
     pub vtk: bool,
     pub fields: Vec<String>,
@@ -694,6 +700,7 @@ impl CaseFile {
             shifting,
             max_speed,
             sort_every: n.sort_every,
+            surface_pressure: n.surface_pressure,
             output_every,
             vtk: o.vtk,
             fields,
@@ -797,6 +804,7 @@ impl<const D: usize> Case<D> {
                 shifting: self.shifting,
                 max_speed,
                 sort_every: self.sort_every,
+                surface_pressure: self.surface_pressure,
             },
             surface_tension: self.surface_tension_model(),
             time: 0.0,

@@ -37,13 +37,29 @@ pub struct PoissonMatrix {
     pub diag: Vec<f64>,
     /// True when no particle is on the free surface (pressure defined up to a constant).
     pub singular: bool,
+    /// `sum_j a_ij p_j` over the free-surface neighbours `j` of each unknown, for the boundary
+    /// pressures given to [`PoissonMatrix::assemble_with_boundary`] (zero for `p = 0`).
+    pub boundary_rhs: Vec<f64>,
 }
 
 impl PoissonMatrix {
-    /// Assembles `A` from the neighbour list at `r*`.
+    /// Assembles `A` from the neighbour list at `r*`, with `p = 0` on the free surface.
     pub fn assemble<const D: usize>(
         nl: &NeighborList<D>,
         free_surface: &[bool],
+        mass: f64,
+        rho: f64,
+        eps2: f64,
+    ) -> Self {
+        Self::assemble_with_boundary(nl, free_surface, None, mass, rho, eps2)
+    }
+
+    /// Assembles `A`, with the free-surface particles held at `boundary[i]` (zero when `None`);
+    /// their contribution to the unknowns' rows goes to [`PoissonMatrix::boundary_rhs`].
+    pub fn assemble_with_boundary<const D: usize>(
+        nl: &NeighborList<D>,
+        free_surface: &[bool],
+        boundary: Option<&[f64]>,
         mass: f64,
         rho: f64,
         eps2: f64,
@@ -57,19 +73,25 @@ impl PoissonMatrix {
                 particle_of.push(i as u32);
             }
         }
-        let rows: Vec<(f64, Vec<(u32, f64)>)> = particle_of
+        let rows: Vec<(f64, f64, Vec<(u32, f64)>)> = particle_of
             .par_iter()
             .map(|&i| {
                 let mut diag = 0.0;
+                let mut known = 0.0;
                 let mut off = Vec::with_capacity(nl.of(i as usize).len());
                 for p in nl.of(i as usize) {
                     let a = laplacian_weight(p, mass, rho, eps2);
                     diag += a;
-                    if let Some(u) = unknown_of[p.j] {
-                        off.push((u, -a));
+                    match unknown_of[p.j] {
+                        Some(u) => off.push((u, -a)),
+                        None => {
+                            if let Some(b) = boundary {
+                                known += a * b[p.j];
+                            }
+                        }
                     }
                 }
-                (diag, off)
+                (diag, known, off)
             })
             .collect();
         let mut row_ptr = Vec::with_capacity(rows.len() + 1);
@@ -77,8 +99,10 @@ impl PoissonMatrix {
         let mut col = Vec::new();
         let mut val = Vec::new();
         let mut diag = Vec::with_capacity(rows.len());
-        for (d, off) in rows {
+        let mut boundary_rhs = Vec::with_capacity(rows.len());
+        for (d, known, off) in rows {
             diag.push(d);
+            boundary_rhs.push(known);
             for (c, v) in off {
                 col.push(c);
                 val.push(v);
@@ -94,6 +118,7 @@ impl PoissonMatrix {
             val,
             diag,
             singular,
+            boundary_rhs,
         }
     }
 

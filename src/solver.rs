@@ -51,6 +51,9 @@ pub struct SolverParams<const D: usize> {
     pub max_speed: f64,
     /// Reorder particles by cell every this many steps (0: never).
     pub sort_every: usize,
+    /// Hold free-surface particles at the part of the surface-tension jump outside them instead
+    /// of at zero.
+    pub surface_pressure: bool,
 }
 
 /// What one step did.
@@ -193,11 +196,27 @@ impl<const D: usize> Simulation<D> {
             None => vec![false; self.particles.len()],
         };
         let div_v = sph::divergence(&nl_star, &v_star, volume);
-        let matrix = PoissonMatrix::assemble(&nl_star, &free_surface, mass, rho, eps2);
+        // A free-surface particle sits about half a spacing inside the interface; the part of the
+        // surface-tension jump that lies outside it, half its own share `rho |a_st . n| dx`, is its
+        // pressure. With p = 0 there instead, the Laplace jump comes out high by about dx / R.
+        let boundary: Option<Vec<f64>> = self.params.surface_pressure.then(|| {
+            (0..self.particles.len())
+                .map(|i| -0.5 * rho * self.params.spacing * force.accel[i].dot(&force.normal[i]))
+                .collect()
+        });
+        let matrix = PoissonMatrix::assemble_with_boundary(
+            &nl_star,
+            &free_surface,
+            boundary.as_deref(),
+            mass,
+            rho,
+            eps2,
+        );
         let rhs: Vec<f64> = matrix
             .particle_of
             .iter()
-            .map(|&i| -div_v[i as usize] / dt)
+            .zip(&matrix.boundary_rhs)
+            .map(|(&i, known)| -div_v[i as usize] / dt + known)
             .collect();
         let mut p_unknown: Vec<f64> = matrix
             .particle_of
@@ -218,7 +237,12 @@ impl<const D: usize> Simulation<D> {
             let p_min = p_unknown.iter().cloned().fold(f64::INFINITY, f64::min);
             p_unknown.iter_mut().for_each(|p| *p -= p_min);
         }
-        let mut pressure = vec![0.0; self.particles.len()];
+        let mut pressure = match &boundary {
+            Some(b) => (0..self.particles.len())
+                .map(|i| if free_surface[i] { b[i] } else { 0.0 })
+                .collect(),
+            None => vec![0.0; self.particles.len()],
+        };
         for (k, &i) in matrix.particle_of.iter().enumerate() {
             pressure[i as usize] = p_unknown[k];
         }

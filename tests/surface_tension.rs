@@ -49,18 +49,29 @@ fn laplace(model: &str, radius_over_dx: f64) -> (f64, f64) {
     (samples.iter().sum::<f64>() / samples.len() as f64, analytic)
 }
 
-/// At R/dx = 20 (the paper's resolution). At R/dx = 10 the jump is 7% high: the pressure is held at
-/// zero on the outer particle row, half a spacing inside the drop's edge, and the curvature is that of
-/// the C = 0.5 level, also inside it; both errors fall like dx / R.
+/// The low-resolution check, R/dx = 10: within 5% (measured 4.1%; 7.1% with p = 0 on the
+/// free surface, before the surface particles carried their share of the jump).
 #[test]
-fn rbf_laplace_jump_at_r_over_dx_20_is_within_5_percent() {
-    let (p, expect) = laplace("rbf", 20.0);
-    let (pm, _) = laplace("morris", 20.0);
+fn rbf_laplace_jump_at_r_over_dx_10_is_within_5_percent() {
+    let (p, expect) = laplace("rbf", 10.0);
+    let (pm, _) = laplace("morris", 10.0);
     let err = (p - expect).abs() / expect;
     eprintln!(
-        "Laplace R/dx = 20: rbf {p:.2} Pa, morris {pm:.2} Pa, sigma/R {expect:.2} Pa (rbf {:.1}%, morris {:.1}%)",
+        "Laplace R/dx = 10: rbf {p:.2} Pa, morris {pm:.2} Pa, sigma/R {expect:.2} Pa (rbf {:.1}%, morris {:.1}%)",
         100.0 * err,
         100.0 * (pm - expect).abs() / expect
     );
     assert!(err < 0.05, "rbf jump {p} vs {expect}");
+}
+
+/// The validation target at the paper's resolution, R/dx = 20: within 2% (measured 1.9%).
+#[test]
+fn rbf_laplace_jump_at_r_over_dx_20_is_within_2_percent() {
+    let (p, expect) = laplace("rbf", 20.0);
+    let err = (p - expect).abs() / expect;
+    eprintln!(
+        "Laplace R/dx = 20: rbf {p:.2} Pa, sigma/R {expect:.2} Pa ({:.2}%)",
+        100.0 * err
+    );
+    assert!(err < 0.02, "rbf jump {p} vs {expect}");
 }
