@@ -23,6 +23,10 @@ pub fn default_surface_threshold(dim: usize) -> f64 {
     }
 }
 
+/// One row of `A` as assembled: the diagonal, the boundary part of the right-hand side, and the
+/// off-diagonal `(column, value)` entries.
+type AssembledRow = (f64, f64, Vec<(u32, f64)>);
+
 /// `A = -lap` restricted to the particles that are not on the free surface, in CSR form.
 #[derive(Clone, Debug)]
 pub struct PoissonMatrix {
@@ -73,7 +77,7 @@ impl PoissonMatrix {
                 particle_of.push(i as u32);
             }
         }
-        let rows: Vec<(f64, f64, Vec<(u32, f64)>)> = particle_of
+        let rows: Vec<AssembledRow> = particle_of
             .par_iter()
             .map(|&i| {
                 let mut diag = 0.0;
