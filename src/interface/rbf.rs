@@ -94,6 +94,32 @@ fn quad_index<const D: usize>(mut k: usize) -> (usize, usize) {
     unreachable!("quadratic monomial index out of range")
 }
 
+/// The polynomial `c0 + c.y + y^T Q y` from its monomial coefficients (constant, linear, then the
+/// quadratic monomials in [`quad_index`] order) fitted in coordinates `z = y / ext`.
+#[allow(clippy::type_complexity)]
+fn polynomial_from_coefficients<const D: usize>(
+    coef: &[f64],
+    ext: f64,
+) -> Result<(f64, Vector<D>, SMatrix<f64, D, D>), InterfaceError> {
+    let c0 = coef[0];
+    let c = Vector::<D>::from_fn(|a, _| coef[a + 1] / ext);
+    let mut quad = SMatrix::<f64, D, D>::zeros();
+    for (k, &co) in coef.iter().enumerate().skip(D + 1) {
+        let co = co / (ext * ext);
+        let (a, b) = quad_index::<D>(k - 1 - D);
+        if a == b {
+            quad[(a, a)] = co;
+        } else {
+            quad[(a, b)] = 0.5 * co;
+            quad[(b, a)] = 0.5 * co;
+        }
+    }
+    if !c0.is_finite() || c.iter().any(|x| !x.is_finite()) || quad.iter().any(|x| !x.is_finite()) {
+        return Err(InterfaceError::SolveFailed);
+    }
+    Ok((c0, c, quad))
+}
+
 /// Number of polynomial terms of degree `degree` (1 or 2) in `D` dimensions.
 pub fn poly_terms(dim: usize, degree: usize) -> usize {
     match degree {
@@ -311,24 +337,7 @@ impl<const D: usize> CubicRbf<D> {
             }
             coef[k] = s / r_mat[k * q + k];
         }
-        let c0 = coef[0];
-        let c = Vector::<D>::from_fn(|a, _| coef[a + 1]);
-        let mut quad = SMatrix::<f64, D, D>::zeros();
-        for (k, &co) in coef.iter().enumerate().skip(D + 1) {
-            let (a, b) = quad_index::<D>(k - 1 - D);
-            if a == b {
-                quad[(a, a)] = co;
-            } else {
-                quad[(a, b)] = 0.5 * co;
-                quad[(b, a)] = 0.5 * co;
-            }
-        }
-        if !c0.is_finite()
-            || c.iter().any(|x| !x.is_finite())
-            || quad.iter().any(|x| !x.is_finite())
-        {
-            return Err(InterfaceError::SolveFailed);
-        }
+        let (c0, c, quad) = polynomial_from_coefficients::<D>(&coef, 1.0)?;
         Ok(Self {
             origin,
             scale,
@@ -416,25 +425,7 @@ impl<const D: usize> CubicRbf<D> {
             }
         }
         // Back from z = y / ext: linear terms scale by 1/ext, quadratic by 1/ext^2.
-        let c0 = coef_z[0];
-        let c = Vector::<D>::from_fn(|a, _| coef_z[a + 1] / ext);
-        let mut quad = SMatrix::<f64, D, D>::zeros();
-        for k in D + 1..q {
-            let co = coef_z[k] / (ext * ext);
-            let (a, b) = quad_index::<D>(k - 1 - D);
-            if a == b {
-                quad[(a, a)] = co;
-            } else {
-                quad[(a, b)] = 0.5 * co;
-                quad[(b, a)] = 0.5 * co;
-            }
-        }
-        if !c0.is_finite()
-            || c.iter().any(|x| !x.is_finite())
-            || quad.iter().any(|x| !x.is_finite())
-        {
-            return Err(InterfaceError::SolveFailed);
-        }
+        let (c0, c, quad) = polynomial_from_coefficients::<D>(&coef_z.as_slice()[..q], ext)?;
         Ok(Self {
             origin,
             scale,
