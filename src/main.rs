@@ -403,13 +403,7 @@ fn draw_reconstruction<const D: usize>(
         curves: contour
             .polylines
             .iter()
-            .map(|pl| {
-                let mut pts = pl.points.clone();
-                if pl.closed && !pts.is_empty() {
-                    pts.push(pts[0]);
-                }
-                (pts, 0)
-            })
+            .map(|pl| (pl.drawn_points(), 0))
             .collect(),
         arrows,
         labels: vec!["C_rbf = 0.5".into()],

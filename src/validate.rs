@@ -316,11 +316,7 @@ pub fn square(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         for (k, pos) in snapshots.iter().enumerate() {
             if let Ok(rec) = reconstruct(pos, &params) {
                 for pl in rec.contour(dx / 4.0).polylines {
-                    let mut pts = pl.points.clone();
-                    if pl.closed && !pts.is_empty() {
-                        pts.push(pts[0]);
-                    }
-                    scene.curves.push((pts, k));
+                    scene.curves.push((pl.drawn_points(), k));
                 }
             }
             scene.labels.push(format!("t = {:.1e} s", times[k]));
@@ -1216,11 +1212,7 @@ pub fn smoothing(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         });
         if k != 3 {
             for pl in contour.polylines {
-                let mut pts = pl.points.clone();
-                if pl.closed && !pts.is_empty() {
-                    pts.push(pts[0]);
-                }
-                scene.curves.push((pts, k));
+                scene.curves.push((pl.drawn_points(), k));
             }
         }
     }

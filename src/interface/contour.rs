@@ -10,6 +10,17 @@ pub struct Polyline {
     pub closed: bool,
 }
 
+impl Polyline {
+    /// The points to draw, with the first repeated at the end of a closed line.
+    pub fn drawn_points(&self) -> Vec<Vector<2>> {
+        let mut pts = self.points.clone();
+        if self.closed && !pts.is_empty() {
+            pts.push(pts[0]);
+        }
+        pts
+    }
+}
+
 /// The level set `value(x) = level` on a box, as polylines.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Contour {
