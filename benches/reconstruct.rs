@@ -1,30 +1,44 @@
-//! Colour sampling + data points + fit + evaluation for lattice circles, both solvers.
+//! Reconstruction of lattice circles, R/dx 20 to 640: the whole `reconstruct` (colour sampling +
+//! data points + fit + evaluation) and the fit stage alone against the number of data points `M`,
+//! for each solver.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use meniscus::Vector;
-use meniscus::interface::{ReconstructionParams, SolverKind, reconstruct};
+use meniscus::interface::{ReconstructionParams, SolverKind, fit_data, reconstruct};
 use meniscus::layout::Shape;
 
-fn circles(c: &mut Criterion) {
+type Solver = (&'static str, fn() -> SolverKind);
+
+const SOLVERS: [Solver; 3] = [
+    ("adaptive", SolverKind::default),
+    ("global", || SolverKind::Global),
+    ("local", SolverKind::default_local),
+];
+
+/// The dense solve is O(M^3): past R/dx = 80 one fit takes seconds.
+fn skip(name: &str, ratio: f64) -> bool {
+    name == "global" && ratio > 80.0
+}
+
+fn circle(ratio: f64) -> Vec<Vector<2>> {
+    Shape::Circle {
+        center: Vector::<2>::zeros(),
+        radius: ratio,
+    }
+    .lattice(1.0)
+}
+
+fn whole(c: &mut Criterion) {
     let mut group = c.benchmark_group("reconstruct_circle");
     group.sample_size(10);
-    for ratio in [20.0, 40.0, 80.0, 160.0, 320.0] {
-        let pts = Shape::Circle {
-            center: Vector::<2>::zeros(),
-            radius: ratio,
-        }
-        .lattice(1.0);
-        for (name, solver) in [
-            ("adaptive", SolverKind::default()),
-            ("global", SolverKind::Global),
-            ("local", SolverKind::default_local()),
-        ] {
-            // The dense solve is O(M^3): past R/dx = 80 one fit takes seconds.
-            if name == "global" && ratio > 80.0 {
+    for ratio in [20.0, 40.0, 80.0, 160.0, 320.0, 640.0] {
+        let pts = circle(ratio);
+        for (name, solver) in SOLVERS {
+            if skip(name, ratio) {
                 continue;
             }
             let mut params = ReconstructionParams::new(1.0);
-            params.solver = solver;
+            params.solver = solver();
             group.bench_function(format!("{name}/R_dx_{ratio}"), |b| {
                 b.iter(|| reconstruct(&pts, &params).unwrap())
             });
@@ -33,5 +47,26 @@ fn circles(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, circles);
+fn fit_only(c: &mut Criterion) {
+    let mut group = c.benchmark_group("fit_circle");
+    group.sample_size(10);
+    for ratio in [20.0, 40.0, 80.0, 160.0, 320.0, 640.0] {
+        let pts = circle(ratio);
+        let rec = reconstruct(&pts, &ReconstructionParams::new(1.0)).unwrap();
+        let m = rec.data_points.len();
+        for (name, solver) in SOLVERS {
+            if skip(name, ratio) {
+                continue;
+            }
+            let mut params = ReconstructionParams::new(1.0);
+            params.solver = solver();
+            group.bench_with_input(BenchmarkId::new(name, format!("M_{m}")), &rec, |b, rec| {
+                b.iter(|| fit_data(&rec.data_points, &rec.data_values, &params).unwrap())
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, whole, fit_only);
 criterion_main!(benches);

@@ -137,7 +137,7 @@ pub struct SurfaceTensionSpec {
     pub eta: Option<NumberOr>,
     /// `chi`: `"auto"` or a number > 0.
     pub chi: Option<NumberOr>,
-    /// RBF solver: `"global"` or `"local"`.
+    /// Fit solver: `"adaptive"` (default), `"global"` or `"local"`.
     pub solver: Option<String>,
     /// Where curvature is evaluated: `"interface"` or `"particle"`.
     pub eval_at: Option<EvalAt>,

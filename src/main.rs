@@ -60,8 +60,10 @@ enum Command {
         /// Smoothing eta in dx-scaled coordinates, in [0, 1) (default: the calibrated default).
         #[arg(long)]
         eta: Option<f64>,
-        /// RBF solver.
-        #[arg(long, value_enum, default_value_t = SolverArg::Global)]
+        /// Fit solver: adaptive (the default: least-squares conics over patches that follow the
+        /// shape, linear cost), global (one dense RBF fit, the one scipy reproduces) or local (a
+        /// partition of unity of RBF fits, linear cost).
+        #[arg(long, value_enum, default_value_t = SolverArg::Adaptive)]
         solver: SolverArg,
         /// Where the curvature is evaluated.
         #[arg(long, value_enum, default_value_t = AtArg::Interface)]
@@ -94,6 +96,7 @@ enum StudyArg {
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum SolverArg {
+    Adaptive,
     Global,
     Local,
 }
@@ -147,6 +150,7 @@ fn execute(cli: Cli) -> Result<()> {
                 params.eta = e;
             }
             params.solver = match solver {
+                SolverArg::Adaptive => SolverKind::default(),
                 SolverArg::Global => SolverKind::Global,
                 SolverArg::Local => SolverKind::default_local(),
             };
@@ -346,13 +350,14 @@ fn reconstruct_cmd<const D: usize>(
             "rho": rec.rho_input(),
             "rho_scaled": rec.rho_scaled,
             "kernel": "cubic",
-            "degree": 1,
+            "degree": params.poly_degree,
+            "solver": solver_name(&params.solver),
             "spacing": params.spacing,
             "h": params.h,
             "band_particles": band.len(),
             "mean_kappa": mean_kappa,
             "seconds": seconds,
-            "scipy": "RBFInterpolator(points, c, kernel='cubic', degree=1, smoothing=rho) reproduces c_rbf of the global solver",
+            "scipy": format!("RBFInterpolator(points, c, kernel='cubic', degree={}, smoothing=rho) reproduces c_rbf of the global solver (rho is null for the adaptive solver, whose fits are least-squares conics)", params.poly_degree),
         });
         std::fs::write(path, serde_json::to_string_pretty(&info)?)
             .with_context(|| format!("cannot write {}", path.display()))?;
@@ -477,4 +482,12 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
         out.join("summary.csv").display()
     );
     Ok(())
+}
+
+fn solver_name(s: &SolverKind) -> &'static str {
+    match s {
+        SolverKind::Adaptive(_) => "adaptive",
+        SolverKind::Global => "global",
+        SolverKind::Local(_) => "local",
+    }
 }

@@ -164,7 +164,22 @@ fn reconstruct_reports_curvature_of_a_circle_and_names_bad_lines() {
         "{n} band particles, mean kappa {mean}"
     );
     let info = std::fs::read_to_string(&fit).unwrap();
-    assert!(info.contains("\"points\"") && info.contains("\"rho\""));
+    assert!(info.contains("\"points\"") && info.contains("\"solver\": \"adaptive\""));
+
+    // The global fit reports the rho (input units) and the polynomial degree scipy needs.
+    let status = meniscus()
+        .args(["reconstruct", "--particles", input.to_str().unwrap()])
+        .args(["--spacing", "1", "--solver", "global"])
+        .args(["--out", out.to_str().unwrap()])
+        .args(["--fit-info", fit.to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&fit).unwrap()).unwrap();
+    let rho = info["rho"].as_f64().unwrap();
+    assert!((rho / 1e7 - 1.0).abs() < 1e-6, "rho {rho}");
+    assert_eq!(info["degree"].as_u64(), Some(2));
 
     std::fs::write(&input, csv.replace("5.5,", "five,")).unwrap();
     let o = meniscus()

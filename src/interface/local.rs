@@ -4,14 +4,15 @@
 //! data points within the patch radius and `w_p` a Wendland C2 bump. The cost is linear in the
 //! number of data points for a fixed patch size (each patch holds a bounded number of points).
 //!
-//! Measured (default: quadratic tail, `rho = 1e7`, patches every 60 dx of radius 120 dx, at most
-//! 300 points each): with a quadratic tail a patch's heavy-smoothing limit is its least-squares
-//! conic, so the patch size no longer has to exceed a smoothing length; it has to average the
-//! lattice staircase, whose error in a patch of radius `r_p` grows like `R^1.5 / r_p^2` (24 dx
-//! patches: 1.9% at R/dx 20, 6% at 40, 27% at 160). The curvature differs from the global fit by
-//! 0.35% RMS (R/dx 20), 0.12% (40) and 1.6% on the 2:1 ellipse (a = 40 dx); the thinning of
-//! large patches (every k-th triple) is fragile: other caps (400) or spacings blow up at
-//! R/dx 160. On the three-lobed drop (R/dx 25) the conic limit is wrong (about 60%).
+//! Default: quadratic tail, `rho = 1e7`, patches every 60 dx of radius 120 dx, at most 300
+//! points each (a larger patch keeps every k-th triple), fitted to the residual of the global
+//! least-squares conic of all data points ([`LocalParams::global_tail`]) with a linear tail.
+//! Measured against the global fit (`linear_cost_solvers_agree_with_global`): RMS curvature
+//! difference at most 0.16% of mean |kappa| on the circles (R/dx 10-40, clean and jittered) and
+//! 0.15% on the 2:1 ellipse; without the global conic each thinned patch re-fits its own, and the
+//! ellipse differs by 2.6%. With a quadratic tail a patch's heavy-smoothing limit is a conic, so
+//! its size has to average the lattice staircase, not exceed a smoothing length (24 dx patches
+//! re-fitting their own conics: 1.9% at R/dx 20, 6% at 40, 27% at 160).
 
 use super::InterfaceError;
 use super::rbf::{CubicRbf, FieldEval, RhoChoice};
@@ -35,6 +36,13 @@ pub struct LocalParams {
     pub max_points: usize,
     /// Size of the groups that are kept or dropped together when a patch is thinned.
     pub group: usize,
+    /// Fit the patches to the residual of the global least-squares polynomial of all data
+    /// points (an `O(M)` fit), and add that polynomial back: the coarse, global part of the
+    /// field then comes from all the data, as in the global fit, and the patches carry only the
+    /// local correction. Without it each (thinned) patch re-fits its own conic, which differs
+    /// from the global one by the lattice noise of its subset (2.6% in curvature on the 2:1
+    /// ellipse against the global fit; with it 0.15%, see `linear_cost_solvers_agree_with_global`).
+    pub global_tail: bool,
 }
 
 impl Default for LocalParams {
@@ -44,6 +52,7 @@ impl Default for LocalParams {
             overlap: 2.0,
             max_points: 300,
             group: 3,
+            global_tail: true,
         }
     }
 }
@@ -64,6 +73,8 @@ pub struct PartitionOfUnity<const D: usize> {
     /// Diffuse fits only: the interface points, a grid over them and the reach `delta` (input
     /// units) of the patches; see [`PartitionOfUnity::eval`].
     reach: Option<(Vec<Vector<D>>, CellGrid<D>, f64)>,
+    /// Global polynomial added to the blend ([`LocalParams::global_tail`]).
+    base: Option<Box<CubicRbf<D>>>,
 }
 
 /// Wendland C2 bump `(1 - q)^4 (4 q + 1)`, `q = r / radius`: value, gradient, Hessian in `x`.
@@ -129,6 +140,27 @@ impl<const D: usize> PartitionOfUnity<D> {
             .collect();
         // HashMap order is random; sort so the fit is reproducible.
         seeds.sort_by(|a, b| a.0.cmp(&b.0));
+        let base = if params.global_tail {
+            let n = points.len().max(1) as f64;
+            let origin = points.iter().sum::<Vector<D>>() / n;
+            Some(Box::new(CubicRbf::fit_polynomial(
+                points, values, origin, scale, degree,
+            )?))
+        } else {
+            None
+        };
+        let residual: Vec<f64> = match &base {
+            Some(b) => points
+                .par_iter()
+                .zip(values)
+                .map(|(p, f)| f - b.value(p))
+                .collect(),
+            None => values.to_vec(),
+        };
+        let values = &residual[..];
+        // The residual has no global polynomial part left; a patch of the same degree would only
+        // re-fit (on its subset) what the global polynomial already took out.
+        let patch_degree = if base.is_some() { 1 } else { degree };
         let data_grid = CellGrid::new(points, radius);
         let fitted: Vec<(Vector<D>, CubicRbf<D>)> = seeds
             .par_iter()
@@ -144,7 +176,7 @@ impl<const D: usize> PartitionOfUnity<D> {
                 let pts: Vec<Vector<D>> = idx.iter().map(|&j| points[j]).collect();
                 let vals: Vec<f64> = idx.iter().map(|&j| values[j]).collect();
                 // A patch too small to fix the linear part is left out; its neighbours cover it.
-                CubicRbf::fit_poly(&pts, &vals, *c, scale, rho, degree)
+                CubicRbf::fit_poly(&pts, &vals, *c, scale, rho, patch_degree)
                     .ok()
                     .map(|f| (*c, f))
             })
@@ -166,6 +198,7 @@ impl<const D: usize> PartitionOfUnity<D> {
             grid,
             diffuse: false,
             reach: None,
+            base,
         })
     }
 
@@ -191,6 +224,7 @@ impl<const D: usize> PartitionOfUnity<D> {
             grid,
             diffuse: true,
             reach: Some((interface.clone(), CellGrid::new(&interface, reach), reach)),
+            base: None,
         }
     }
 
@@ -235,6 +269,22 @@ impl<const D: usize> PartitionOfUnity<D> {
     /// Outside every patch the nearest patch's own fit is returned, so the field stays defined
     /// (for contouring a box) though not smooth there; that happens only far from the data.
     pub fn eval(&self, x: &Vector<D>) -> FieldEval<D> {
+        let e = self.eval_patches(x);
+        match &self.base {
+            None => e,
+            Some(b) => {
+                let p = b.eval(x);
+                FieldEval {
+                    value: e.value + p.value,
+                    gradient: e.gradient + p.gradient,
+                    hessian: e.hessian + p.hessian,
+                }
+            }
+        }
+    }
+
+    /// The blend of the patches alone (without [`LocalParams::global_tail`]'s polynomial).
+    fn eval_patches(&self, x: &Vector<D>) -> FieldEval<D> {
         let mut n = FieldEval::<D>::zero();
         let mut w = FieldEval::<D>::zero();
         self.grid

@@ -315,44 +315,7 @@ pub fn reconstruct<const D: usize>(
         return Err(InterfaceError::NoInterface);
     }
     let dp = data_points::place(&sampler, positions, p.spacing, p.placement)?;
-    let rho = rho_from_eta(p.eta);
-    let choice = match p.smoothing {
-        SmoothingRule::Fixed => RhoChoice::Fixed(rho),
-        SmoothingRule::Gcv { rho_min, rho_max } => RhoChoice::Gcv {
-            lo: rho_min,
-            hi: rho_max,
-        },
-    };
-    let fit = match p.solver {
-        SolverKind::Global => {
-            let n = dp.points.len() as f64;
-            let origin = dp.points.iter().sum::<Vector<D>>() / n;
-            Fit::Global(CubicRbf::fit_poly(
-                &dp.points,
-                &dp.values,
-                origin,
-                p.spacing,
-                choice,
-                p.poly_degree,
-            )?)
-        }
-        SolverKind::Local(lp) => Fit::Local(PartitionOfUnity::fit_poly(
-            &dp.points,
-            &dp.values,
-            p.spacing,
-            choice,
-            lp,
-            p.poly_degree,
-        )?),
-        SolverKind::Adaptive(ap) => {
-            adaptive::fit_adaptive(&dp.points, &dp.values, p.spacing, ap, p.poly_degree)?
-        }
-    };
-    let rho = match (&fit, p.solver) {
-        (_, SolverKind::Adaptive(_)) => f64::INFINITY,
-        (Fit::Global(f), _) => f.rho(),
-        (Fit::Local(_), _) => rho,
-    };
+    let (fit, rho) = fit_data(&dp.points, &dp.values, p)?;
     let results: Vec<(Vector<D>, Vector<D>, f64, f64)> = positions
         .par_iter()
         .zip(&in_band)
@@ -385,6 +348,65 @@ pub fn reconstruct<const D: usize>(
         fit,
         params: *p,
     })
+}
+
+/// Fits the colour field to given data points with the solver, smoothing and polynomial degree
+/// of `params` (the fit stage of [`reconstruct`], on its own so that its cost can be measured
+/// against the number of data points). Returns the fit and its `rho` in `dx`-scaled coordinates
+/// (infinite for [`SolverKind::Adaptive`]).
+pub fn fit_data<const D: usize>(
+    points: &[Vector<D>],
+    values: &[f64],
+    params: &ReconstructionParams,
+) -> Result<(Fit<D>, f64), InterfaceError> {
+    let p = params;
+    if points.len() != values.len() {
+        return Err(InterfaceError::InvalidInput(
+            "data points and values differ in length",
+        ));
+    }
+    if points.is_empty() {
+        return Err(InterfaceError::NoInterface);
+    }
+    let rho = rho_from_eta(p.eta);
+    let choice = match p.smoothing {
+        SmoothingRule::Fixed => RhoChoice::Fixed(rho),
+        SmoothingRule::Gcv { rho_min, rho_max } => RhoChoice::Gcv {
+            lo: rho_min,
+            hi: rho_max,
+        },
+    };
+    let fit = match p.solver {
+        SolverKind::Global => {
+            let n = points.len() as f64;
+            let origin = points.iter().sum::<Vector<D>>() / n;
+            Fit::Global(CubicRbf::fit_poly(
+                points,
+                values,
+                origin,
+                p.spacing,
+                choice,
+                p.poly_degree,
+            )?)
+        }
+        SolverKind::Local(lp) => Fit::Local(PartitionOfUnity::fit_poly(
+            points,
+            values,
+            p.spacing,
+            choice,
+            lp,
+            p.poly_degree,
+        )?),
+        SolverKind::Adaptive(ap) => {
+            adaptive::fit_adaptive(points, values, p.spacing, ap, p.poly_degree)?
+        }
+    };
+    let rho = match (&fit, p.solver) {
+        (_, SolverKind::Adaptive(_)) => f64::INFINITY,
+        (Fit::Global(f), _) => f.rho(),
+        (Fit::Local(_), _) => rho,
+    };
+    Ok((fit, rho))
 }
 
 /// Morris (2000) CSF curvature `kappa = -div n_hat`, `n_hat = grad C / |grad C|` from the SPH colour

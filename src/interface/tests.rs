@@ -288,38 +288,67 @@ fn ellipse_curvature() {
     }
 }
 
-/// The default (adaptive) reconstruction against the Global RBF fit (`rho = 1e7`, quadratic
-/// tail, same data points): on conics the adaptive solver keeps the global least-squares conic,
-/// the `rho -> infinity` limit of that fit.
+/// The test shapes of the interface issue: lattice circles R/dx 10, 20, 40, the same jittered by
+/// 0.1 dx, and the 2:1 ellipse (a = 40 dx).
+fn test_shapes() -> Vec<(String, Vec<Vector<2>>)> {
+    let mut v = Vec::new();
+    for r in [10.0, 20.0, 40.0] {
+        v.push((format!("circle R/dx {r}"), curve_particles(&circle(r), 1.0)));
+    }
+    for (k, r) in [10.0, 20.0, 40.0].into_iter().enumerate() {
+        v.push((
+            format!("jittered circle R/dx {r}"),
+            jitter(curve_particles(&circle(r), 1.0), 0.1, 11 + k as u64),
+        ));
+    }
+    v.push((
+        "ellipse 2:1".to_string(),
+        curve_particles(&Ellipse { a: 40.0, b: 20.0 }, 1.0),
+    ));
+    v
+}
+
+/// RMS curvature difference (relative to the mean |kappa| of `reference`) and largest normal
+/// difference between two reconstructions, over the band particles of `reference`.
+fn agreement(reference: &Reconstruction<2>, other: &Reconstruction<2>) -> (f64, f64) {
+    let band: Vec<usize> = (0..reference.kappa.len())
+        .filter(|&i| reference.in_band[i])
+        .collect();
+    let kref = band.iter().map(|&i| reference.kappa[i].abs()).sum::<f64>() / band.len() as f64;
+    let dk = (band
+        .iter()
+        .map(|&i| (reference.kappa[i] - other.kappa[i]).powi(2))
+        .sum::<f64>()
+        / band.len() as f64)
+        .sqrt()
+        / kref;
+    let dn = band
+        .iter()
+        .map(|&i| (reference.normal[i] - other.normal[i]).norm())
+        .fold(0.0f64, f64::max);
+    (dk, dn)
+}
+
+/// Both linear-cost solvers against the Global RBF fit (`rho = 1e7`, quadratic tail, same data
+/// points) on every test shape: curvature within 1% RMS of mean |kappa|, normals within 0.01.
+/// The default (adaptive) keeps the global least-squares conic on conics, the `rho -> infinity`
+/// limit of that fit; the RBF partition of unity fits its patches to the residual of that conic.
 #[test]
-fn adaptive_agrees_with_global() {
-    let ell = Ellipse { a: 40.0, b: 20.0 };
-    for p in [
-        curve_particles(&circle(20.0), 1.0),
-        curve_particles(&circle(40.0), 1.0),
-        curve_particles(&ell, 1.0),
-    ] {
+fn linear_cost_solvers_agree_with_global() {
+    for (name, p) in test_shapes() {
         let g = rec(&p, SolverKind::Global);
-        let a = rec(&p, SolverKind::default());
-        let band: Vec<usize> = (0..p.len()).filter(|&i| g.in_band[i]).collect();
-        let kref = band.iter().map(|&i| g.kappa[i].abs()).sum::<f64>() / band.len() as f64;
-        let dk = (band
-            .iter()
-            .map(|&i| (g.kappa[i] - a.kappa[i]).powi(2))
-            .sum::<f64>()
-            / band.len() as f64)
-            .sqrt()
-            / kref;
-        let dn = band
-            .iter()
-            .map(|&i| (g.normal[i] - a.normal[i]).norm())
-            .fold(0.0f64, f64::max);
-        eprintln!(
-            "adaptive vs global: kappa rms diff {:.3}% of mean |kappa|, max normal diff {:.4}",
-            100.0 * dk,
-            dn
-        );
-        assert!(dk < 0.01 && dn < 0.01);
+        for (label, solver) in [
+            ("adaptive", SolverKind::default()),
+            ("local", SolverKind::default_local()),
+        ] {
+            let (dk, dn) = agreement(&g, &rec(&p, solver));
+            eprintln!(
+                "{name}: {label} vs global: kappa rms diff {:.3}% of mean |kappa|, max normal diff {:.4}",
+                100.0 * dk,
+                dn
+            );
+            assert!(dk < 0.01 && dn < 0.01, "{name} {label}: {dk} {dn}");
+        }
     }
 }
 
@@ -371,42 +400,6 @@ fn initial_square_keeps_its_corners() {
             assert!(dist < 0.5, "contour {dist} dx off the square");
             assert!(kmin > 3.0 * smax, "corner {kmin} vs side {smax}");
         }
-    }
-}
-
-/// Known shortfall of the RBF partition of unity ([`SolverKind::default_local`]) against the
-/// Global RBF fit: the circles agree (0.35%, 0.12%) but the ellipse differs by 2.6% with the
-/// default placement offset 0.5 dx (1.6% with the former 0.1 dx; see `local.rs`). The default solver is [`SolverKind::Adaptive`] (see `adaptive_agrees_with_global`).
-#[test]
-#[ignore]
-fn local_agrees_with_global() {
-    let ell = Ellipse { a: 40.0, b: 20.0 };
-    for p in [
-        curve_particles(&circle(20.0), 1.0),
-        curve_particles(&circle(40.0), 1.0),
-        curve_particles(&ell, 1.0),
-    ] {
-        let g = rec(&p, SolverKind::Global);
-        let l = rec(&p, SolverKind::default_local());
-        let band: Vec<usize> = (0..p.len()).filter(|&i| g.in_band[i]).collect();
-        let kref = band.iter().map(|&i| g.kappa[i].abs()).sum::<f64>() / band.len() as f64;
-        let dk = (band
-            .iter()
-            .map(|&i| (g.kappa[i] - l.kappa[i]).powi(2))
-            .sum::<f64>()
-            / band.len() as f64)
-            .sqrt()
-            / kref;
-        let dn = band
-            .iter()
-            .map(|&i| (g.normal[i] - l.normal[i]).norm())
-            .fold(0.0f64, f64::max);
-        eprintln!(
-            "local vs global: kappa rms diff {:.2}% of mean |kappa|, max normal diff {:.4}",
-            100.0 * dk,
-            dn
-        );
-        assert!(dk < 0.01 && dn < 0.01);
     }
 }
 
