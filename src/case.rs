@@ -9,6 +9,7 @@ use crate::kernel::{AnyKernel, KernelKind};
 use crate::layout::Shape;
 use crate::neighbors::Domain;
 use crate::particles::Particles;
+use crate::projection::Preconditioner;
 use crate::projection::default_surface_threshold;
 use crate::shifting::ShiftingParams;
 use crate::solver::{Simulation, SolverParams, TimeStepping};
@@ -209,6 +210,9 @@ pub struct NumericsSpec {
     pub poisson_tolerance: f64,
     #[serde(default = "default_max_iterations")]
     pub poisson_max_iterations: usize,
+    /// Preconditioner of the pressure solve: `"multigrid"` (default) or `"jacobi"`.
+    #[serde(default)]
+    pub preconditioner: Preconditioner,
     /// Free surface where `div r` is below this (default 1.5 in 2D, 2.4 in 3D).
     pub free_surface_threshold: Option<f64>,
     /// Detect a free surface (default: yes, unless the particles fill a periodic box).
@@ -247,6 +251,7 @@ impl Default for NumericsSpec {
             kernel: KernelKind::default(),
             poisson_tolerance: default_tolerance(),
             poisson_max_iterations: default_max_iterations(),
+            preconditioner: Preconditioner::default(),
             free_surface_threshold: None,
             free_surface: None,
             zeta: default_zeta(),
@@ -332,6 +337,7 @@ pub struct Case<const D: usize> {
     pub kernel: KernelKind,
     pub poisson_tolerance: f64,
     pub poisson_max_iterations: usize,
+    pub preconditioner: Preconditioner,
     pub free_surface_threshold: Option<f64>,
     pub zeta: f64,
     pub shifting: Option<ShiftingParams>,
@@ -695,6 +701,7 @@ impl CaseFile {
             kernel: n.kernel,
             poisson_tolerance,
             poisson_max_iterations: n.poisson_max_iterations,
+            preconditioner: n.preconditioner,
             free_surface_threshold,
             zeta,
             shifting,
@@ -799,6 +806,7 @@ impl<const D: usize> Case<D> {
                 time_stepping: self.time_stepping,
                 poisson_tolerance: self.poisson_tolerance,
                 poisson_max_iterations: self.poisson_max_iterations,
+                preconditioner: self.preconditioner,
                 free_surface_threshold: self.free_surface_threshold,
                 zeta: self.zeta,
                 shifting: self.shifting,
@@ -809,6 +817,7 @@ impl<const D: usize> Case<D> {
             surface_tension: self.surface_tension_model(),
             time: 0.0,
             step_count: 0,
+            workspace: Default::default(),
         };
         sim.update_density();
         sim

@@ -8,6 +8,7 @@ pub mod case;
 pub mod interface;
 pub mod kernel;
 pub mod layout;
+pub mod multigrid;
 pub mod neighbors;
 pub mod output;
 pub mod particles;

@@ -261,16 +261,28 @@ pub struct NeighborList<const D: usize> {
 impl<const D: usize> NeighborList<D> {
     /// All pairs closer than the kernel support, with `W` and `grad W` evaluated.
     pub fn build(positions: &[Vector<D>], kernel: &impl Kernel, domain: &Domain<D>) -> Self {
+        let mut nl = Self::default();
+        nl.rebuild(positions, kernel, domain);
+        nl
+    }
+
+    /// As [`NeighborList::build`], reusing this list's buffers. A list is tens of megabytes at
+    /// 40k particles; allocated afresh every step, its pages were faulted in again each time,
+    /// which cost as much as the search.
+    pub fn rebuild(&mut self, positions: &[Vector<D>], kernel: &impl Kernel, domain: &Domain<D>) {
         let support = kernel.support();
         let grid = CellGrid::with_domain(positions, support, domain);
-        let chunks = positions
-            .par_chunks(CHUNK)
+        self.chunks
+            .resize_with(positions.len().div_ceil(CHUNK), Chunk::default);
+        self.chunks
+            .par_iter_mut()
+            .zip(positions.par_chunks(CHUNK))
             .enumerate()
-            .map(|(c, xs)| {
-                let mut chunk = Chunk {
-                    offsets: Vec::with_capacity(xs.len() + 1),
-                    pairs: Vec::with_capacity(xs.len() * 40),
-                };
+            .for_each(|(c, (chunk, xs))| {
+                chunk.offsets.clear();
+                chunk.pairs.clear();
+                chunk.offsets.reserve(xs.len() + 1);
+                chunk.pairs.reserve(xs.len() * 40);
                 chunk.offsets.push(0);
                 for (k, xi) in xs.iter().enumerate() {
                     let i = c * CHUNK + k;
@@ -287,13 +299,8 @@ impl<const D: usize> NeighborList<D> {
                     });
                     chunk.offsets.push(chunk.pairs.len() as u32);
                 }
-                chunk
-            })
-            .collect();
-        Self {
-            n: positions.len(),
-            chunks,
-        }
+            });
+        self.n = positions.len();
     }
 
     /// Number of particles.

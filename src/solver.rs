@@ -4,7 +4,9 @@ use crate::Vector;
 use crate::kernel::{AnyKernel, Kernel};
 use crate::neighbors::{CellGrid, Domain, NeighborList};
 use crate::particles::Particles;
-use crate::projection::{PoissonMatrix, SolveInfo, detect_free_surface, pcg};
+use crate::projection::{
+    PoissonMatrix, Preconditioner, SolveInfo, detect_free_surface, pcg, pcg_multigrid,
+};
 use crate::shifting::{ShiftingParams, shift_vectors};
 use crate::sph;
 use crate::surface_tension::SurfaceTension;
@@ -40,6 +42,8 @@ pub struct SolverParams<const D: usize> {
     pub poisson_tolerance: f64,
     /// Iteration cap of the pressure solve.
     pub poisson_max_iterations: usize,
+    /// Preconditioner of the pressure solve.
+    pub preconditioner: Preconditioner,
     /// Free surface where `div r` is below this; `None` when the case has no free surface
     /// (a periodic box filled with fluid), so that no void is ever mistaken for one.
     pub free_surface_threshold: Option<f64>,
@@ -104,6 +108,15 @@ pub struct Simulation<const D: usize> {
     pub time: f64,
     /// Steps taken.
     pub step_count: usize,
+    /// Buffers kept between steps.
+    pub workspace: Workspace<D>,
+}
+
+/// Buffers a step reuses instead of allocating: the neighbour lists at `r^n` and at `r*`.
+#[derive(Clone, Debug, Default)]
+pub struct Workspace<const D: usize> {
+    nl: NeighborList<D>,
+    nl_star: NeighborList<D>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -188,7 +201,8 @@ impl<const D: usize> Simulation<D> {
             .collect();
 
         // Pressure Poisson equation at r*, p = 0 on the free surface.
-        let nl_star = NeighborList::build(&r_star, &self.kernel, &self.domain);
+        let mut nl_star = std::mem::take(&mut self.workspace.nl_star);
+        nl_star.rebuild(&r_star, &self.kernel, &self.domain);
         let free_surface = match self.params.free_surface_threshold {
             Some(threshold) => {
                 detect_free_surface(&sph::position_divergence(&nl_star, volume), threshold)
@@ -223,13 +237,25 @@ impl<const D: usize> Simulation<D> {
             .iter()
             .map(|&i| self.particles.pressure[i as usize])
             .collect();
-        let poisson = pcg(
-            &matrix,
-            &rhs,
-            &mut p_unknown,
-            self.params.poisson_tolerance,
-            self.params.poisson_max_iterations,
-        );
+        let poisson = if self.params.preconditioner == Preconditioner::Multigrid {
+            let mut mg = matrix.multigrid(&r_star, self.params.spacing);
+            pcg_multigrid(
+                &matrix,
+                &mut mg,
+                &rhs,
+                &mut p_unknown,
+                self.params.poisson_tolerance,
+                self.params.poisson_max_iterations,
+            )
+        } else {
+            pcg(
+                &matrix,
+                &rhs,
+                &mut p_unknown,
+                self.params.poisson_tolerance,
+                self.params.poisson_max_iterations,
+            )
+        };
         if matrix.singular {
             // No free surface fixes the pressure level; the symmetric pressure gradient is not
             // blind to that level on a disordered set, and negative pressure clumps particles
@@ -261,6 +287,8 @@ impl<const D: usize> Simulation<D> {
         self.particles.normal = force.normal;
         self.particles.surface_accel = force.accel;
         let n_free_surface = free_surface.iter().filter(|&&f| f).count();
+        self.workspace.nl = nl;
+        self.workspace.nl_star = nl_star;
         self.particles.free_surface = free_surface;
 
         if let Some(shift) = self.params.shifting {

@@ -1,0 +1,378 @@
+//! Aggregation multigrid: a V-cycle preconditioner for the pressure Poisson matrix.
+//!
+//! Jacobi-preconditioned CG needs iterations growing like `sqrt(N)` (246 at 40k particles),
+//! each one a sparse product that is memory-bound; a multigrid cycle keeps the count nearly flat.
+//! The hierarchy is rebuilt every step, so it must be cheap: the unknowns are aggregated
+//! geometrically, by boxes of side `2^(l+1) dx` at level `l` (about `2^D` points each), with a
+//! piecewise-constant prolongation `P` and the Galerkin coarse matrix `P^T A P`, all `O(nnz)`.
+//! Smoothing is damped Jacobi, one sweep before and one after the coarse correction, so the
+//! cycle is a symmetric positive-definite operator, as CG requires. Piecewise-constant
+//! prolongation under-corrects smooth errors; the coarse correction is scaled by
+//! [`OVER_CORRECTION`] (a standard remedy for unsmoothed aggregation).
+
+use crate::Vector;
+use rayon::prelude::*;
+use std::collections::HashMap;
+
+/// Rows per parallel block.
+const BLOCK: usize = 1024;
+/// Damping of the Jacobi smoother. CG iterations to 1e-8 on a 40k-particle drop (from a warm
+/// start) for damping 0.5 / 0.6 / 0.7 / 0.8 / 0.9 / 1.0 (over-correction 1.6): 18 / 15 / 13 /
+/// 12 / 11 / 11. Gershgorin bounds the eigenvalues of `D^-1 A` by 2 (weak diagonal dominance),
+/// so damping below 1 keeps the smoother, and the cycle, definite; 0.85 leaves a margin.
+pub const JACOBI_DAMPING: f64 = 0.85;
+/// Scaling of the coarse-grid correction, in `(1, 2)`: iterations at damping 0.7 for 1.0 / 1.4
+/// / 1.6 / 1.8 / 1.95: 21 / 14 / 13 / 13 / 14.
+pub const OVER_CORRECTION: f64 = 1.7;
+/// The coarsest level is solved by a dense Cholesky factorisation at or below this size.
+const COARSEST: usize = 600;
+
+/// A symmetric sparse matrix: diagonal plus off-diagonal entries in CSR form.
+#[derive(Clone, Debug, Default)]
+pub struct Csr {
+    pub diag: Vec<f64>,
+    pub row_ptr: Vec<usize>,
+    pub col: Vec<u32>,
+    pub val: Vec<f64>,
+}
+
+impl Csr {
+    /// Number of rows.
+    pub fn n(&self) -> usize {
+        self.diag.len()
+    }
+
+    /// `y = A x`.
+    pub fn apply(&self, x: &[f64], y: &mut [f64]) {
+        y.par_chunks_mut(BLOCK).enumerate().for_each(|(b, ys)| {
+            for (k, yr) in ys.iter_mut().enumerate() {
+                let r = b * BLOCK + k;
+                let mut s = self.diag[r] * x[r];
+                for e in self.row_ptr[r]..self.row_ptr[r + 1] {
+                    s += self.val[e] * x[self.col[e] as usize];
+                }
+                *yr = s;
+            }
+        });
+    }
+
+    /// `y = A x`, returning `x . y` (one pass for CG).
+    pub fn apply_dot(&self, x: &[f64], y: &mut [f64]) -> f64 {
+        y.par_chunks_mut(BLOCK)
+            .enumerate()
+            .map(|(b, ys)| {
+                let mut xy = 0.0;
+                for (k, yr) in ys.iter_mut().enumerate() {
+                    let r = b * BLOCK + k;
+                    let mut s = self.diag[r] * x[r];
+                    for e in self.row_ptr[r]..self.row_ptr[r + 1] {
+                        s += self.val[e] * x[self.col[e] as usize];
+                    }
+                    *yr = s;
+                    xy += x[r] * s;
+                }
+                xy
+            })
+            .sum()
+    }
+}
+
+/// One coarsening: the aggregate (coarse row) of each fine row, and the coarse matrix.
+#[derive(Clone, Debug)]
+struct Level {
+    aggregate: Vec<u32>,
+    /// Fine rows of each aggregate, CSR-like (`members[member_ptr[c]..member_ptr[c + 1]]`).
+    member_ptr: Vec<usize>,
+    members: Vec<u32>,
+    /// `P^T A P`.
+    coarse: Csr,
+}
+
+/// The multigrid hierarchy below a fine matrix (which is not stored: [`Multigrid::apply`] is
+/// given it, so that building costs no copy of it).
+#[derive(Clone, Debug)]
+pub struct Multigrid {
+    levels: Vec<Level>,
+    /// Dense Cholesky factor of the coarsest matrix (shifted when singular).
+    factor: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    /// Right-hand sides and solutions of the coarse levels, kept between cycles (a fresh
+    /// allocation per cycle costs page faults at these sizes).
+    work_b: Vec<Vec<f64>>,
+    work_x: Vec<Vec<f64>>,
+    /// `omega / diag` of every level, the fine one first.
+    scaled_inv_diag: Vec<Vec<f64>>,
+    /// The smoothed iterate `y` of every level, the fine one first.
+    work_y: Vec<Vec<f64>>,
+}
+
+/// Aggregates of `points` by boxes of side `size`: the aggregate of each point, and the count.
+fn aggregate_by_box<const D: usize>(points: &[Vector<D>], size: f64) -> (Vec<u32>, usize) {
+    let mut ids: HashMap<[i64; D], u32> = HashMap::with_capacity(points.len() / 2);
+    let agg = points
+        .iter()
+        .map(|p| {
+            let key: [i64; D] = std::array::from_fn(|a| (p[a] / size).floor() as i64);
+            let next = ids.len() as u32;
+            *ids.entry(key).or_insert(next)
+        })
+        .collect();
+    (agg, ids.len())
+}
+
+/// The Galerkin coarse matrix `P^T A P` of the piecewise-constant prolongation of `aggregate`.
+fn galerkin(a: &Csr, member_ptr: &[usize], members: &[u32], aggregate: &[u32]) -> Csr {
+    let nc = member_ptr.len() - 1;
+    let rows: Vec<(f64, Vec<(u32, f64)>)> = (0..nc)
+        .into_par_iter()
+        .map(|c| {
+            let mut diag = 0.0;
+            let mut entries: Vec<(u32, f64)> = Vec::new();
+            for &i in &members[member_ptr[c]..member_ptr[c + 1]] {
+                let i = i as usize;
+                diag += a.diag[i];
+                for e in a.row_ptr[i]..a.row_ptr[i + 1] {
+                    let j = aggregate[a.col[e] as usize];
+                    if j as usize == c {
+                        diag += a.val[e];
+                    } else {
+                        entries.push((j, a.val[e]));
+                    }
+                }
+            }
+            entries.sort_unstable_by_key(|e| e.0);
+            let mut merged: Vec<(u32, f64)> = Vec::with_capacity(entries.len() / 4 + 1);
+            for (j, v) in entries {
+                match merged.last_mut() {
+                    Some(last) if last.0 == j => last.1 += v,
+                    _ => merged.push((j, v)),
+                }
+            }
+            (diag, merged)
+        })
+        .collect();
+    let mut out = Csr {
+        diag: Vec::with_capacity(nc),
+        row_ptr: Vec::with_capacity(nc + 1),
+        col: Vec::new(),
+        val: Vec::new(),
+    };
+    out.row_ptr.push(0);
+    for (d, entries) in rows {
+        out.diag.push(d);
+        for (j, v) in entries {
+            out.col.push(j);
+            out.val.push(v);
+        }
+        out.row_ptr.push(out.col.len());
+    }
+    out
+}
+
+/// Rows of each aggregate, grouped (a counting sort).
+fn members_of(aggregate: &[u32], n_coarse: usize) -> (Vec<usize>, Vec<u32>) {
+    let mut ptr = vec![0usize; n_coarse + 1];
+    for &c in aggregate {
+        ptr[c as usize + 1] += 1;
+    }
+    for c in 0..n_coarse {
+        ptr[c + 1] += ptr[c];
+    }
+    let mut fill = ptr.clone();
+    let mut members = vec![0u32; aggregate.len()];
+    for (i, &c) in aggregate.iter().enumerate() {
+        members[fill[c as usize]] = i as u32;
+        fill[c as usize] += 1;
+    }
+    (ptr, members)
+}
+
+impl Multigrid {
+    /// Builds the hierarchy below `a`, whose row `k` belongs to the point `points[k]`, for
+    /// points about `spacing` apart.
+    pub fn build<const D: usize>(a: &Csr, points: &[Vector<D>], spacing: f64) -> Self {
+        let mut levels: Vec<Level> = Vec::new();
+        let mut points = points.to_vec();
+        let mut size = 2.0 * spacing;
+        loop {
+            let fine = levels.last().map_or(a, |l| &l.coarse);
+            if fine.n() <= COARSEST {
+                break;
+            }
+            let (aggregate, nc) = aggregate_by_box(&points, size);
+            if nc * 10 > fine.n() * 9 {
+                // Too little coarsening (scattered points); solve this level directly.
+                break;
+            }
+            let (member_ptr, members) = members_of(&aggregate, nc);
+            let coarse = galerkin(fine, &member_ptr, &members, &aggregate);
+            points = (0..nc)
+                .into_par_iter()
+                .map(|c| {
+                    let m = &members[member_ptr[c]..member_ptr[c + 1]];
+                    m.iter().map(|&i| points[i as usize]).sum::<Vector<D>>() / m.len() as f64
+                })
+                .collect();
+            levels.push(Level {
+                aggregate,
+                member_ptr,
+                members,
+                coarse,
+            });
+            size *= 2.0;
+        }
+        let factor = dense_factor(levels.last().map_or(a, |l| &l.coarse));
+        let work_b = levels.iter().map(|l| vec![0.0; l.coarse.n()]).collect();
+        let work_x = levels.iter().map(|l| vec![0.0; l.coarse.n()]).collect();
+        let scaled_inv_diag: Vec<Vec<f64>> = std::iter::once(a)
+            .chain(levels.iter().map(|l| &l.coarse))
+            .take(levels.len())
+            .map(|m| m.diag.iter().map(|d| JACOBI_DAMPING / d).collect())
+            .collect();
+        let work_y = scaled_inv_diag.iter().map(|d| vec![0.0; d.len()]).collect();
+        Self {
+            levels,
+            factor,
+            work_b,
+            work_x,
+            scaled_inv_diag,
+            work_y,
+        }
+    }
+
+    /// Number of levels, the fine and the coarsest (dense) one included.
+    pub fn depth(&self) -> usize {
+        self.levels.len() + 1
+    }
+
+    /// `z = M^-1 r`, one V-cycle from zero on the fine matrix `a` (the one given to
+    /// [`Multigrid::build`]); returns `r . z`.
+    ///
+    /// Each level costs two passes over its matrix. Going down, the pre-smoothed iterate
+    /// `y = omega D^-1 b` is never stored: the residual `b - A y` is formed from `b` on the fly
+    /// and summed into the coarse right-hand side. Going up, the corrected iterate
+    /// `y + c P e` is likewise formed on the fly inside the post-smoothing sweep.
+    pub fn apply(&mut self, a: &Csr, r: &[f64], z: &mut [f64]) -> f64 {
+        let depth = self.levels.len();
+        if depth == 0 {
+            let x = self.factor.solve(&nalgebra::DVector::from_column_slice(r));
+            z.copy_from_slice(x.as_slice());
+            return dot(r, z);
+        }
+        for k in 0..depth {
+            let (done, rest) = self.work_b.split_at_mut(k);
+            let b: &[f64] = if k == 0 { r } else { &done[k - 1] };
+            let m = if k == 0 {
+                a
+            } else {
+                &self.levels[k - 1].coarse
+            };
+            let lev = &self.levels[k];
+            let y = &mut self.work_y[k];
+            y.par_iter_mut()
+                .zip(b)
+                .zip(&self.scaled_inv_diag[k])
+                .for_each(|((y, b), d)| *y = b * d);
+            let y = &*y;
+            rest[0]
+                .par_chunks_mut(BLOCK)
+                .enumerate()
+                .for_each(|(blk, bc)| {
+                    for (o, out) in bc.iter_mut().enumerate() {
+                        let c = blk * BLOCK + o;
+                        let mut sum = 0.0;
+                        for &i in &lev.members[lev.member_ptr[c]..lev.member_ptr[c + 1]] {
+                            let i = i as usize;
+                            let mut ay = m.diag[i] * y[i];
+                            for e in m.row_ptr[i]..m.row_ptr[i + 1] {
+                                ay += m.val[e] * y[m.col[e] as usize];
+                            }
+                            sum += b[i] - ay;
+                        }
+                        *out = sum;
+                    }
+                });
+        }
+        let coarsest = self.factor.solve(&nalgebra::DVector::from_column_slice(
+            &self.work_b[depth - 1],
+        ));
+        self.work_x[depth - 1].copy_from_slice(coarsest.as_slice());
+        let mut rz = 0.0;
+        for k in (0..depth).rev() {
+            let (below, from_k) = self.work_x.split_at_mut(k);
+            let e: &[f64] = &from_k[0];
+            let b: &[f64] = if k == 0 { r } else { &self.work_b[k - 1] };
+            let m = if k == 0 {
+                a
+            } else {
+                &self.levels[k - 1].coarse
+            };
+            let agg = &self.levels[k].aggregate;
+            let dinv = &self.scaled_inv_diag[k];
+            let y = &mut self.work_y[k];
+            y.par_iter_mut()
+                .zip(agg)
+                .for_each(|(y, &c)| *y += OVER_CORRECTION * e[c as usize]);
+            let y = &*y;
+            let out: &mut [f64] = if k == 0 { &mut *z } else { &mut below[k - 1] };
+            let dot_rz = out
+                .par_chunks_mut(BLOCK)
+                .enumerate()
+                .map(|(blk, xs)| {
+                    let mut s = 0.0;
+                    for (o, x) in xs.iter_mut().enumerate() {
+                        let i = blk * BLOCK + o;
+                        let mut ay = m.diag[i] * y[i];
+                        for e in m.row_ptr[i]..m.row_ptr[i + 1] {
+                            ay += m.val[e] * y[m.col[e] as usize];
+                        }
+                        *x = y[i] + dinv[i] * (b[i] - ay);
+                        s += *x * b[i];
+                    }
+                    s
+                })
+                .sum::<f64>();
+            if k == 0 {
+                rz = dot_rz;
+            }
+        }
+        rz
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.par_iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Dense Cholesky of the coarsest matrix. A fully periodic system is singular (constants); a
+/// shift of `1e-10` of the largest diagonal makes it definite without changing the cycle on the
+/// mean-free residuals CG gives it.
+fn dense_factor(a: &Csr) -> nalgebra::Cholesky<f64, nalgebra::Dyn> {
+    let n = a.n();
+    let mut m = nalgebra::DMatrix::<f64>::zeros(n, n);
+    for r in 0..n {
+        m[(r, r)] = a.diag[r];
+        for e in a.row_ptr[r]..a.row_ptr[r + 1] {
+            m[(r, a.col[e] as usize)] = a.val[e];
+        }
+    }
+    let top = a
+        .diag
+        .iter()
+        .fold(0.0f64, |t, d| t.max(d.abs()))
+        .max(1e-300);
+    let mut shift = 0.0;
+    loop {
+        let mut s = m.clone();
+        for r in 0..n {
+            s[(r, r)] += shift;
+        }
+        if let Some(f) = s.cholesky() {
+            return f;
+        }
+        shift = if shift == 0.0 {
+            1e-10 * top
+        } else {
+            shift * 100.0
+        };
+    }
+}
