@@ -244,6 +244,33 @@ pub fn pcg_multigrid(
     pcg_with(a, Some(mg), b, x, tolerance, max_iterations)
 }
 
+/// The pressure solve as the step runs it: CG with `preconditioner`, where `positions` (of all
+/// particles) and `spacing` serve the multigrid aggregation. The hierarchy is built only when
+/// the warm start does not already meet the tolerance (a drop at rest, no surface tension).
+#[allow(clippy::too_many_arguments)]
+pub fn solve<const D: usize>(
+    a: &PoissonMatrix,
+    preconditioner: Preconditioner,
+    positions: &[Vector<D>],
+    spacing: f64,
+    b: &[f64],
+    x: &mut [f64],
+    tolerance: f64,
+    max_iterations: usize,
+) -> SolveInfo {
+    match preconditioner {
+        Preconditioner::Jacobi => pcg(a, b, x, tolerance, max_iterations),
+        Preconditioner::Multigrid => {
+            let start = pcg(a, b, x, tolerance, 0);
+            if start.converged {
+                return start;
+            }
+            let mut mg = a.multigrid(positions, spacing);
+            pcg_multigrid(a, &mut mg, b, x, tolerance, max_iterations)
+        }
+    }
+}
+
 fn pcg_with(
     a: &PoissonMatrix,
     mut mg: Option<&mut Multigrid>,

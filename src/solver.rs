@@ -4,9 +4,7 @@ use crate::Vector;
 use crate::kernel::{AnyKernel, Kernel};
 use crate::neighbors::{CellGrid, Domain, NeighborList};
 use crate::particles::Particles;
-use crate::projection::{
-    PoissonMatrix, Preconditioner, SolveInfo, detect_free_surface, pcg, pcg_multigrid,
-};
+use crate::projection::{PoissonMatrix, Preconditioner, SolveInfo, detect_free_surface, solve};
 use crate::shifting::{ShiftingParams, shift_vectors};
 use crate::sph;
 use crate::surface_tension::SurfaceTension;
@@ -237,25 +235,16 @@ impl<const D: usize> Simulation<D> {
             .iter()
             .map(|&i| self.particles.pressure[i as usize])
             .collect();
-        let poisson = if self.params.preconditioner == Preconditioner::Multigrid {
-            let mut mg = matrix.multigrid(&r_star, self.params.spacing);
-            pcg_multigrid(
-                &matrix,
-                &mut mg,
-                &rhs,
-                &mut p_unknown,
-                self.params.poisson_tolerance,
-                self.params.poisson_max_iterations,
-            )
-        } else {
-            pcg(
-                &matrix,
-                &rhs,
-                &mut p_unknown,
-                self.params.poisson_tolerance,
-                self.params.poisson_max_iterations,
-            )
-        };
+        let poisson = solve(
+            &matrix,
+            self.params.preconditioner,
+            &r_star,
+            self.params.spacing,
+            &rhs,
+            &mut p_unknown,
+            self.params.poisson_tolerance,
+            self.params.poisson_max_iterations,
+        );
         if matrix.singular {
             // No free surface fixes the pressure level; the symmetric pressure gradient is not
             // blind to that level on a disordered set, and negative pressure clumps particles

@@ -1,6 +1,7 @@
 //! Marching squares for the reconstructed interface in 2D (for pictures and the interface length).
 
 use crate::Vector;
+use rayon::prelude::*;
 use std::collections::HashMap;
 
 /// One contour line; `closed` when it returns to its start.
@@ -27,6 +28,66 @@ pub struct Contour {
     pub polylines: Vec<Polyline>,
     /// Total length of all polylines (the closing segment included for closed ones).
     pub length: f64,
+}
+
+/// Coarse cells per side of the narrow-band sampling in [`sample_near_level`].
+const COARSE: usize = 4;
+
+/// [`sample_near_level`]'s margin for colour fields (values 0 to 1, level 0.5) on a grid of
+/// spacing `h / 4` or finer: `1 / 8` with a factor 2 to spare.
+pub const COLOUR_MARGIN: f64 = 0.25;
+
+/// Samples `f` on the `ny x nx` grid of nodes `lo + (i, j) * spacing` for [`marching_squares`],
+/// evaluating it only near the level set: first on a grid [`COARSE`] times coarser, then at the
+/// fine nodes of the coarse cells whose corner values come within `margin` of `level`. Elsewhere
+/// the fine values are the bilinear interpolation of the coarse corners, which all lie on one
+/// side of `level` by more than `margin`, so no contour appears there. `margin` must bound how
+/// far `f` departs from that bilinear interpolant within one coarse cell of side `L`, about
+/// `L^2 |f''| / 8`: for a colour field, which bends on the scale `h` (`|f''| h^2 <= 1`), and a
+/// fine grid at `h / 4` (`L = h`), [`COLOUR_MARGIN`].
+///
+/// A full grid at `dx / 4` over a drop evaluates the field 16 times per particle; this one about
+/// once, plus the band: the interface length of every step cost more than the reconstruction.
+pub fn sample_near_level(
+    f: impl Fn(&Vector<2>) -> f64 + Sync,
+    nx: usize,
+    ny: usize,
+    lo: Vector<2>,
+    spacing: f64,
+    level: f64,
+    margin: f64,
+) -> Vec<f64> {
+    let cx = (nx - 1).div_ceil(COARSE) + 1;
+    let cy = (ny - 1).div_ceil(COARSE) + 1;
+    let coarse_spacing = spacing * COARSE as f64;
+    let coarse: Vec<f64> = (0..cx * cy)
+        .into_par_iter()
+        .map(|id| f(&(lo + Vector::<2>::new((id % cx) as f64, (id / cx) as f64) * coarse_spacing)))
+        .collect();
+    let cv = |i: usize, j: usize| coarse[j.min(cy - 1) * cx + i.min(cx - 1)];
+    (0..nx * ny)
+        .into_par_iter()
+        .map(|id| {
+            let (i, j) = (id % nx, id / nx);
+            let (ci, cj) = ((i / COARSE).min(cx - 2), (j / COARSE).min(cy - 2));
+            let corners = [
+                cv(ci, cj),
+                cv(ci + 1, cj),
+                cv(ci, cj + 1),
+                cv(ci + 1, cj + 1),
+            ];
+            let lo_c = corners.iter().cloned().fold(f64::INFINITY, f64::min);
+            let hi_c = corners.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            let x = lo + Vector::<2>::new(i as f64, j as f64) * spacing;
+            if lo_c < level + margin && hi_c > level - margin {
+                return f(&x);
+            }
+            let u = (i - ci * COARSE) as f64 / COARSE as f64;
+            let v = (j - cj * COARSE) as f64 / COARSE as f64;
+            (1.0 - v) * ((1.0 - u) * corners[0] + u * corners[1])
+                + v * ((1.0 - u) * corners[2] + u * corners[3])
+        })
+        .collect()
 }
 
 /// Identifies a crossing by the grid edge it lies on: (i, j, 0) horizontal from node (i, j),

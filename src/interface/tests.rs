@@ -679,3 +679,42 @@ fn timing_default() {
         rc.data_points.len()
     );
 }
+
+/// The narrow-band sampling of the contour gives the contour of the full grid, on a drop with
+/// smooth sides (circle) and with corners (the initial square), for the RBF fit and for `C_sph`.
+#[test]
+fn narrow_band_contour_matches_the_full_grid() {
+    let full = |f: &dyn Fn(&Vector<2>) -> f64, nx: usize, ny: usize, lo: Vector<2>, g: f64| {
+        let v: Vec<f64> = (0..nx * ny)
+            .map(|id| f(&(lo + Vector::<2>::new((id % nx) as f64, (id / nx) as f64) * g)))
+            .collect();
+        marching_squares(&v, nx, ny, lo, g, C_INTERFACE)
+    };
+    for p in [
+        curve_particles(&circle(15.0), 1.0),
+        jitter(curve_particles(&circle(15.0), 1.0), 0.1, 5),
+        square_particles(20, 1.0),
+    ] {
+        let rc = reconstruct(&p, &ReconstructionParams::new(1.0)).unwrap();
+        let kernel = crate::kernel::AnyKernel::new(rc.params.kernel, rc.params.h, 2);
+        let sampler = ColorSampler::new(&p, kernel, 1.0);
+        let fields: [&(dyn Fn(&Vector<2>) -> f64 + Sync); 2] =
+            [&|x| rc.fit.value(x), &|x| sampler.value(x)];
+        for f in fields {
+            let (lo, g) = (Vector::<2>::repeat(-25.0), 0.25);
+            let (nx, ny) = (201, 197);
+            let band =
+                contour::sample_near_level(f, nx, ny, lo, g, C_INTERFACE, contour::COLOUR_MARGIN);
+            let a = marching_squares(&band, nx, ny, lo, g, C_INTERFACE);
+            let b = full(f, nx, ny, lo, g);
+            assert!(a.length > 40.0);
+            assert!(
+                (a.length - b.length).abs() < 1e-9 * b.length,
+                "{} vs {}",
+                a.length,
+                b.length
+            );
+            assert_eq!(a.polylines.len(), b.polylines.len());
+        }
+    }
+}
