@@ -369,17 +369,26 @@ pub fn square(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
 }
 
 /// Writes `summary.csv` (header `study,model,case,resolution,quantity,simulated,analytic,rel_error`).
+/// A CSV field, quoted (RFC 4180) when it holds a comma, a quote or a line break.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
 pub fn write_summary(path: &Path, rows: &[Row]) -> std::io::Result<()> {
     let mut s = String::from("study,model,case,resolution,quantity,simulated,analytic,rel_error\n");
     for r in rows {
         let _ = writeln!(
             s,
             "{},{},{},{},{},{:e},{:e},{:e}",
-            r.study,
-            r.model,
-            r.case,
+            csv_field(&r.study),
+            csv_field(&r.model),
+            csv_field(&r.case),
             r.resolution,
-            r.quantity,
+            csv_field(&r.quantity),
             r.simulated,
             r.analytic,
             r.rel_error()
@@ -404,6 +413,9 @@ pub const OSC_R0: f64 = 5.0e-3 / 3.0;
 pub const OSC_VISCOSITY: f64 = 0.02;
 /// The surface-tension coefficients of the period study, N/m (a factor 16).
 pub const OSC_SIGMAS: [f64; 5] = [0.0125, 0.025, 0.05, 0.1, 0.2];
+/// A run whose mode-2 deformation exceeds this fraction of `R` has left linear theory (the drop
+/// broke up or the surface row scattered); its period is not reported.
+pub const MAX_LINEAR_AMPLITUDE: f64 = 0.3;
 /// `U0` at sigma = 0.05 of the linear-theory runs; scaled with `sqrt(sigma)` so that the
 /// amplitude `~ U0 / omega` is the same fraction of `R` (about 3%) at every sigma.
 pub const OSC_U0_REF: f64 = 0.05;
@@ -798,7 +810,8 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         for &sigma in &OSC_SIGMAS {
             let spec = OscillationSpec::linear(model, sigma, ratio, periods);
             let tr = run_oscillation(&spec, &dir)?;
-            let fit = if tr.error.is_none() {
+            let lost = tr.amplitude() > MAX_LINEAR_AMPLITUDE;
+            let fit = if tr.error.is_none() && !lost {
                 tr.period_fit()
             } else {
                 None
@@ -816,6 +829,10 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             };
             let note = match (&tr.error, &fit) {
                 (Some(e), _) => format!("stopped: {e}"),
+                (None, None) if lost => format!(
+                    "lost the mode: deformation {:.2} R, not a linear oscillation",
+                    tr.amplitude()
+                ),
                 (None, None) => "fewer than 3 zero crossings".into(),
                 (None, Some(f)) => format!("fit residual {:.0}% of A", 100.0 * f.relative_residual),
             };
@@ -1233,4 +1250,35 @@ pub fn smoothing(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
     out.figures.push(fig);
     out.report.push('\n');
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// summary.csv stays machine-readable when a label holds a comma (the smoothing study's).
+    #[test]
+    fn summary_quotes_fields_with_commas() {
+        let dir = std::env::temp_dir().join(format!("meniscus-summary-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("summary.csv");
+        let row = Row {
+            study: "smoothing".into(),
+            model: "global, trade-off".into(),
+            case: "lobed_drop".into(),
+            resolution: 25.0,
+            quantity: "curvature_rms_over_mean".into(),
+            simulated: 0.11,
+            analytic: 0.0,
+        };
+        write_summary(&path, &[row]).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        let line = text.lines().nth(1).unwrap();
+        assert!(
+            line.starts_with("smoothing,\"global, trade-off\",lobed_drop,25,"),
+            "{line}"
+        );
+        assert_eq!(csv_field("a\"b"), "\"a\"\"b\"");
+    }
 }
