@@ -95,6 +95,11 @@ pub struct Multigrid {
     levels: Vec<Level>,
     /// Dense Cholesky factor of the coarsest matrix (shifted when singular).
     factor: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    /// Whether the coarsest matrix annihilates constants (a fully periodic system): then its
+    /// right-hand side and solution are kept mean-free. The single-precision smoothing leaves a
+    /// constant part of relative size 1e-7 in the restricted residual, which the shifted factor
+    /// would amplify by 1e10 (the Taylor-Green test went from 10 s to 330 s on it).
+    singular: bool,
     /// Right-hand sides and solutions of the coarse levels, kept between cycles (a fresh
     /// allocation per cycle costs page faults at these sizes).
     work_b: Vec<Vec<f64>>,
@@ -103,67 +108,117 @@ pub struct Multigrid {
     scaled_inv_diag: Vec<Vec<f64>>,
     /// The smoothed iterate `y` of every level, the fine one first.
     work_y: Vec<Vec<f64>>,
+    /// The off-diagonal values of every smoothed level's matrix in single precision, the fine
+    /// one first: the cycle's passes are memory-bound, and a preconditioner needs no more (it
+    /// stays symmetric, since `a_ij = a_ji` round alike; CG itself stays in double precision).
+    vals32: Vec<Vec<f32>>,
 }
 
 /// Aggregates of `points` by boxes of side `size`: the aggregate of each point, and the count.
 fn aggregate_by_box<const D: usize>(points: &[Vector<D>], size: f64) -> (Vec<u32>, usize) {
-    let mut ids: HashMap<[i64; D], u32> = HashMap::with_capacity(points.len() / 2);
-    let agg = points
-        .iter()
-        .map(|p| {
-            let key: [i64; D] = std::array::from_fn(|a| (p[a] / size).floor() as i64);
-            let next = ids.len() as u32;
-            *ids.entry(key).or_insert(next)
-        })
-        .collect();
-    (agg, ids.len())
+    let mut lo = Vector::<D>::repeat(f64::INFINITY);
+    let mut hi = Vector::<D>::repeat(f64::NEG_INFINITY);
+    for p in points {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    // Box faces a quarter box off the lowest point: on a lattice no point then sits on a face,
+    // where rounding would split neighbouring rows unevenly.
+    lo -= Vector::<D>::repeat(0.25 * size);
+    let dims: [usize; D] = std::array::from_fn(|a| ((hi[a] - lo[a]) / size).floor() as usize + 1);
+    let cells = dims.iter().try_fold(1usize, |acc, &d| acc.checked_mul(d));
+    let key = |p: &Vector<D>| -> [usize; D] {
+        std::array::from_fn(|a| (((p[a] - lo[a]) / size).floor() as usize).min(dims[a] - 1))
+    };
+    // A dense table of boxes when it is small against the points (a compact drop), else a map.
+    match cells {
+        Some(cells) if cells <= 4 * points.len() + 1024 => {
+            let mut id_of = vec![u32::MAX; cells];
+            let mut next = 0u32;
+            let agg = points
+                .iter()
+                .map(|p| {
+                    let k = key(p);
+                    let lin = (0..D).rev().fold(0, |acc, a| acc * dims[a] + k[a]);
+                    if id_of[lin] == u32::MAX {
+                        id_of[lin] = next;
+                        next += 1;
+                    }
+                    id_of[lin]
+                })
+                .collect();
+            (agg, next as usize)
+        }
+        _ => {
+            let mut ids: HashMap<[usize; D], u32> = HashMap::with_capacity(points.len() / 2);
+            let agg = points
+                .iter()
+                .map(|p| {
+                    let next = ids.len() as u32;
+                    *ids.entry(key(p)).or_insert(next)
+                })
+                .collect();
+            (agg, ids.len())
+        }
+    }
 }
 
-/// The Galerkin coarse matrix `P^T A P` of the piecewise-constant prolongation of `aggregate`.
+/// The Galerkin coarse matrix `P^T A P` of the piecewise-constant prolongation of `aggregate`,
+/// assembled in parallel blocks of coarse rows, each with one scratch buffer.
 fn galerkin(a: &Csr, member_ptr: &[usize], members: &[u32], aggregate: &[u32]) -> Csr {
     let nc = member_ptr.len() - 1;
-    let rows: Vec<(f64, Vec<(u32, f64)>)> = (0..nc)
-        .into_par_iter()
-        .map(|c| {
-            let mut diag = 0.0;
+    let rows: Vec<usize> = (0..nc).collect();
+    let blocks: Vec<Csr> = rows
+        .par_chunks(BLOCK / 4)
+        .map(|cs| {
+            let mut blk = Csr::default();
+            blk.row_ptr.push(0);
             let mut entries: Vec<(u32, f64)> = Vec::new();
-            for &i in &members[member_ptr[c]..member_ptr[c + 1]] {
-                let i = i as usize;
-                diag += a.diag[i];
-                for e in a.row_ptr[i]..a.row_ptr[i + 1] {
-                    let j = aggregate[a.col[e] as usize];
-                    if j as usize == c {
-                        diag += a.val[e];
-                    } else {
-                        entries.push((j, a.val[e]));
+            for &c in cs {
+                let mut diag = 0.0;
+                entries.clear();
+                for &i in &members[member_ptr[c]..member_ptr[c + 1]] {
+                    let i = i as usize;
+                    diag += a.diag[i];
+                    for e in a.row_ptr[i]..a.row_ptr[i + 1] {
+                        let j = aggregate[a.col[e] as usize];
+                        if j as usize == c {
+                            diag += a.val[e];
+                        } else {
+                            entries.push((j, a.val[e]));
+                        }
                     }
                 }
-            }
-            entries.sort_unstable_by_key(|e| e.0);
-            let mut merged: Vec<(u32, f64)> = Vec::with_capacity(entries.len() / 4 + 1);
-            for (j, v) in entries {
-                match merged.last_mut() {
-                    Some(last) if last.0 == j => last.1 += v,
-                    _ => merged.push((j, v)),
+                entries.sort_unstable_by_key(|e| e.0);
+                for &(j, v) in &entries {
+                    if blk.col.len() > *blk.row_ptr.last().unwrap() && blk.col.last() == Some(&j) {
+                        *blk.val.last_mut().unwrap() += v;
+                    } else {
+                        blk.col.push(j);
+                        blk.val.push(v);
+                    }
                 }
+                blk.diag.push(diag);
+                blk.row_ptr.push(blk.col.len());
             }
-            (diag, merged)
+            blk
         })
         .collect();
+    let nnz = blocks.iter().map(|b| b.col.len()).sum();
     let mut out = Csr {
         diag: Vec::with_capacity(nc),
         row_ptr: Vec::with_capacity(nc + 1),
-        col: Vec::new(),
-        val: Vec::new(),
+        col: Vec::with_capacity(nnz),
+        val: Vec::with_capacity(nnz),
     };
     out.row_ptr.push(0);
-    for (d, entries) in rows {
-        out.diag.push(d);
-        for (j, v) in entries {
-            out.col.push(j);
-            out.val.push(v);
-        }
-        out.row_ptr.push(out.col.len());
+    for blk in blocks {
+        let base = out.col.len();
+        out.row_ptr
+            .extend(blk.row_ptr[1..].iter().map(|e| base + e));
+        out.col.extend_from_slice(&blk.col);
+        out.val.extend_from_slice(&blk.val);
+        out.diag.extend_from_slice(&blk.diag);
     }
     out
 }
@@ -220,7 +275,15 @@ impl Multigrid {
             });
             size *= 2.0;
         }
-        let factor = dense_factor(levels.last().map_or(a, |l| &l.coarse));
+        let coarsest = levels.last().map_or(a, |l| &l.coarse);
+        let factor = dense_factor(coarsest);
+        let singular = (0..coarsest.n()).all(|r| {
+            let sum: f64 = coarsest.val[coarsest.row_ptr[r]..coarsest.row_ptr[r + 1]]
+                .iter()
+                .sum::<f64>()
+                + coarsest.diag[r];
+            sum.abs() <= 1e-9 * coarsest.diag[r].abs()
+        });
         let work_b = levels.iter().map(|l| vec![0.0; l.coarse.n()]).collect();
         let work_x = levels.iter().map(|l| vec![0.0; l.coarse.n()]).collect();
         let scaled_inv_diag: Vec<Vec<f64>> = std::iter::once(a)
@@ -229,13 +292,20 @@ impl Multigrid {
             .map(|m| m.diag.iter().map(|d| JACOBI_DAMPING / d).collect())
             .collect();
         let work_y = scaled_inv_diag.iter().map(|d| vec![0.0; d.len()]).collect();
+        let vals32: Vec<Vec<f32>> = std::iter::once(a)
+            .chain(levels.iter().map(|l| &l.coarse))
+            .take(levels.len())
+            .map(|m| m.val.par_iter().map(|&v| v as f32).collect())
+            .collect();
         Self {
             levels,
             factor,
+            singular,
             work_b,
             work_x,
             scaled_inv_diag,
             work_y,
+            vals32,
         }
     }
 
@@ -267,6 +337,7 @@ impl Multigrid {
                 &self.levels[k - 1].coarse
             };
             let lev = &self.levels[k];
+            let v32 = &self.vals32[k];
             let y = &mut self.work_y[k];
             y.par_iter_mut()
                 .zip(b)
@@ -284,7 +355,7 @@ impl Multigrid {
                             let i = i as usize;
                             let mut ay = m.diag[i] * y[i];
                             for e in m.row_ptr[i]..m.row_ptr[i + 1] {
-                                ay += m.val[e] * y[m.col[e] as usize];
+                                ay += v32[e] as f64 * y[m.col[e] as usize];
                             }
                             sum += b[i] - ay;
                         }
@@ -292,10 +363,16 @@ impl Multigrid {
                     }
                 });
         }
+        if self.singular {
+            remove_mean(&mut self.work_b[depth - 1]);
+        }
         let coarsest = self.factor.solve(&nalgebra::DVector::from_column_slice(
             &self.work_b[depth - 1],
         ));
         self.work_x[depth - 1].copy_from_slice(coarsest.as_slice());
+        if self.singular {
+            remove_mean(&mut self.work_x[depth - 1]);
+        }
         let mut rz = 0.0;
         for k in (0..depth).rev() {
             let (below, from_k) = self.work_x.split_at_mut(k);
@@ -308,6 +385,7 @@ impl Multigrid {
             };
             let agg = &self.levels[k].aggregate;
             let dinv = &self.scaled_inv_diag[k];
+            let v32 = &self.vals32[k];
             let y = &mut self.work_y[k];
             y.par_iter_mut()
                 .zip(agg)
@@ -323,7 +401,7 @@ impl Multigrid {
                         let i = blk * BLOCK + o;
                         let mut ay = m.diag[i] * y[i];
                         for e in m.row_ptr[i]..m.row_ptr[i + 1] {
-                            ay += m.val[e] * y[m.col[e] as usize];
+                            ay += v32[e] as f64 * y[m.col[e] as usize];
                         }
                         *x = y[i] + dinv[i] * (b[i] - ay);
                         s += *x * b[i];
@@ -337,6 +415,11 @@ impl Multigrid {
         }
         rz
     }
+}
+
+fn remove_mean(x: &mut [f64]) {
+    let m = x.iter().sum::<f64>() / x.len().max(1) as f64;
+    x.iter_mut().for_each(|v| *v -= m);
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {

@@ -495,4 +495,48 @@ mod tests {
         eprintln!("3D 18^3: multigrid {mg} iterations, Jacobi {jacobi}");
         assert!(mg <= 25 && 2 * mg < jacobi, "{mg} vs {jacobi}");
     }
+
+    /// A fully periodic box (no free surface: the matrix is singular, constants are its null
+    /// space) converges as fast as a drop; the single-precision smoothing once left a constant
+    /// part in the coarse right-hand side that the shifted coarse factor blew up.
+    #[test]
+    fn multigrid_pcg_converges_on_a_periodic_box() {
+        let n = 60;
+        let dx = 1.0 / n as f64;
+        // Jittered, as the particles of a periodic run are after a few steps.
+        let mut rng = 12345u64;
+        let mut jitter = || {
+            rng = rng
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.2 * dx
+        };
+        let x: Vec<Vector<2>> = Shape::Rectangle {
+            center: Vector::<2>::repeat(0.5),
+            size: Vector::<2>::repeat(1.0),
+        }
+        .lattice(dx)
+        .into_iter()
+        .map(|p| p + Vector::<2>::new(jitter(), jitter()))
+        .collect();
+        let domain = Domain::Periodic {
+            min: Vector::<2>::zeros(),
+            max: Vector::<2>::repeat(1.0),
+        };
+        let k = QuinticSpline::new(dx, 2);
+        let nl = NeighborList::build(&x, &k, &domain);
+        let a = PoissonMatrix::assemble(&nl, &vec![false; x.len()], dx * dx, 1.0, 0.01 * dx * dx);
+        assert!(a.singular);
+        let b: Vec<f64> = x
+            .iter()
+            .map(|p| {
+                (2.0 * std::f64::consts::PI * p.x).sin() * (2.0 * std::f64::consts::PI * p.y).cos()
+            })
+            .collect();
+        let mut mg = a.multigrid(&x, dx);
+        let mut sol = vec![0.0; a.n()];
+        let info = pcg_multigrid(&a, &mut mg, &b, &mut sol, 1e-8, 500);
+        eprintln!("periodic 60x60: {info:?}");
+        assert!(info.converged && info.iterations <= 30, "{info:?}");
+    }
 }
