@@ -224,19 +224,46 @@ impl<const D: usize> CellGrid<D> {
     }
 }
 
-/// One neighbour `j` of particle `i`, with the kernel evaluated for the pair.
+/// One neighbour `j` of particle `i`, with the kernel derivative evaluated for the pair.
+///
+/// 32 bytes in 2D: every SPH loop of a step streams the whole list, and those loops are
+/// memory-bound, so `|rij|` and `grad W` are derived on use rather than stored (the list was
+/// 56 bytes a pair). `W` itself is needed by two loops only, which evaluate the kernel.
 #[derive(Clone, Copy, Debug)]
 pub struct Pair<const D: usize> {
-    /// Index of the neighbour.
-    pub j: usize,
     /// `x_i - x_j` (minimum image).
     pub rij: Vector<D>,
+    /// `W'(r) / r`, so that `grad_i W = rij W'(r) / r` (zero at `r = 0`).
+    pub dw_over_r: f64,
+    j: u32,
+}
+
+impl<const D: usize> Pair<D> {
+    /// Index of the neighbour.
+    #[inline]
+    pub fn j(&self) -> usize {
+        self.j as usize
+    }
     /// `|x_i - x_j|`.
-    pub r: f64,
-    /// `W(r)`.
-    pub w: f64,
-    /// `grad_i W(|x_i - x_j|)`.
-    pub grad_w: Vector<D>,
+    #[inline]
+    pub fn r(&self) -> f64 {
+        self.rij.norm()
+    }
+    /// `|x_i - x_j|^2`.
+    #[inline]
+    pub fn r2(&self) -> f64 {
+        self.rij.norm_squared()
+    }
+    /// `grad_i W(|x_i - x_j|)`, exactly antisymmetric in `i, j`.
+    #[inline]
+    pub fn grad_w(&self) -> Vector<D> {
+        self.rij * self.dw_over_r
+    }
+    /// `rij . grad_i W = r W'(r)`.
+    #[inline]
+    pub fn rij_dot_grad_w(&self) -> f64 {
+        self.rij.norm_squared() * self.dw_over_r
+    }
 }
 
 /// Particles per chunk of a [`NeighborList`]: each chunk is built by one task into one buffer,
@@ -288,12 +315,15 @@ impl<const D: usize> NeighborList<D> {
                     let i = c * CHUNK + k;
                     grid.for_each_near(positions, xi, support, |j, rij, r| {
                         if j != i {
+                            let dw_over_r = if r <= 1e-12 * kernel.h() {
+                                0.0
+                            } else {
+                                kernel.dw(r) / r
+                            };
                             chunk.pairs.push(Pair {
-                                j,
                                 rij,
-                                r,
-                                w: kernel.w(r),
-                                grad_w: kernel.grad_w(&rij, r),
+                                dw_over_r,
+                                j: j as u32,
                             });
                         }
                     });
@@ -366,7 +396,7 @@ mod tests {
         let expect = brute(&x, kernel.support(), &domain);
         let mut total = 0;
         for i in 0..n {
-            let mut got: Vec<(usize, f64)> = nl.of(i).iter().map(|p| (p.j, p.r)).collect();
+            let mut got: Vec<(usize, f64)> = nl.of(i).iter().map(|p| (p.j(), p.r())).collect();
             got.sort_by_key(|p| p.0);
             assert_eq!(got.len(), expect[i].len(), "particle {i}: neighbour count");
             for (g, e) in got.iter().zip(&expect[i]) {
@@ -374,7 +404,7 @@ mod tests {
                 assert!((g.1 - e.1).abs() < 1e-12);
             }
             for p in nl.of(i) {
-                let d = domain.wrap_delta(x[i] - x[p.j]);
+                let d = domain.wrap_delta(x[i] - x[p.j()]);
                 assert!((p.rij - d).norm() < 1e-12);
             }
             total += got.len();

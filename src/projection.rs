@@ -111,14 +111,14 @@ impl PoissonMatrix {
                     for p in nl.of(i as usize) {
                         let a = laplacian_weight(p, mass, rho, eps2);
                         diag += a;
-                        match unknown_of[p.j] {
+                        match unknown_of[p.j()] {
                             Some(u) => {
                                 blk.col.push(u);
                                 blk.val.push(-a);
                             }
                             None => {
                                 if let Some(b) = boundary {
-                                    known += a * b[p.j];
+                                    known += a * b[p.j()];
                                 }
                             }
                         }

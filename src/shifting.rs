@@ -58,8 +58,8 @@ pub fn shift_vectors<const D: usize>(
         .map(|i| {
             let mut g = Vector::<D>::zeros();
             for p in nl.of(i) {
-                let ratio = p.w / w_dx;
-                g += p.grad_w * (1.0 + 0.2 * ratio * ratio * ratio * ratio);
+                let ratio = kernel.w(p.r()) / w_dx;
+                g += p.grad_w() * (1.0 + 0.2 * ratio * ratio * ratio * ratio);
             }
             g *= volume;
             let mut dr = g * (-params.coefficient * h * vel[i].norm() * dt);

@@ -364,8 +364,7 @@ impl<const D: usize> Simulation<D> {
     /// The summation density at the current positions (written to the frames).
     pub fn update_density(&mut self) {
         let nl = NeighborList::build(&self.particles.pos, &self.kernel, &self.domain);
-        self.particles.density =
-            sph::summation_density(&nl, self.particles.mass, self.kernel.w(0.0));
+        self.particles.density = sph::summation_density(&nl, &self.kernel, self.particles.mass);
     }
 
     /// Mean pressure over particles within `radius` of the centroid.

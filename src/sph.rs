@@ -4,14 +4,20 @@
 //! operators use `rho_0` and the nominal volume `V = m / rho_0` throughout.
 
 use crate::Vector;
+use crate::kernel::Kernel;
 use crate::neighbors::NeighborList;
 use rayon::prelude::*;
 
 /// Summation density `rho_i = m (W(0) + sum_j W_ij)`.
-pub fn summation_density<const D: usize>(nl: &NeighborList<D>, mass: f64, w0: f64) -> Vec<f64> {
+pub fn summation_density<const D: usize>(
+    nl: &NeighborList<D>,
+    kernel: &impl Kernel,
+    mass: f64,
+) -> Vec<f64> {
+    let w0 = kernel.w(0.0);
     (0..nl.len())
         .into_par_iter()
-        .map(|i| mass * (w0 + nl.of(i).iter().map(|p| p.w).sum::<f64>()))
+        .map(|i| mass * (w0 + nl.of(i).iter().map(|p| kernel.w(p.r())).sum::<f64>()))
         .collect()
 }
 
@@ -20,7 +26,7 @@ pub fn summation_density<const D: usize>(nl: &NeighborList<D>, mass: f64, w0: f6
 pub fn position_divergence<const D: usize>(nl: &NeighborList<D>, volume: f64) -> Vec<f64> {
     (0..nl.len())
         .into_par_iter()
-        .map(|i| -volume * nl.of(i).iter().map(|p| p.rij.dot(&p.grad_w)).sum::<f64>())
+        .map(|i| -volume * nl.of(i).iter().map(|p| p.rij_dot_grad_w()).sum::<f64>())
         .collect()
 }
 
@@ -32,7 +38,7 @@ pub fn divergence<const D: usize>(nl: &NeighborList<D>, v: &[Vector<D>], volume:
             volume
                 * nl.of(i)
                     .iter()
-                    .map(|p| (v[p.j] - v[i]).dot(&p.grad_w))
+                    .map(|p| (v[p.j()] - v[i]).dot(&p.grad_w()))
                     .sum::<f64>()
         })
         .collect()
@@ -52,7 +58,7 @@ pub fn pressure_gradient<const D: usize>(
         .map(|i| {
             let mut g = Vector::<D>::zeros();
             for q in nl.of(i) {
-                g += q.grad_w * (p[i] + p[q.j]);
+                g += q.grad_w() * (p[i] + p[q.j()]);
             }
             g * c
         })
@@ -75,7 +81,7 @@ pub fn viscous_acceleration<const D: usize>(
         .map(|i| {
             let mut a = Vector::<D>::zeros();
             for p in nl.of(i) {
-                a += (v[i] - v[p.j]) * (p.rij.dot(&p.grad_w) / (p.r * p.r + eps2));
+                a += (v[i] - v[p.j()]) * (p.rij_dot_grad_w() / (p.r2() + eps2));
             }
             a * c
         })
@@ -91,7 +97,7 @@ pub fn laplacian_weight<const D: usize>(
     rho: f64,
     eps2: f64,
 ) -> f64 {
-    8.0 * mass / (4.0 * rho * rho) * (-p.rij.dot(&p.grad_w)) / (p.r * p.r + eps2)
+    8.0 * mass / (4.0 * rho * rho) * (-p.rij_dot_grad_w()) / (p.r2() + eps2)
 }
 
 /// Gradient of a scalar field in its difference form, `sum_j V (f_j - f_i) grad W_ij`.
@@ -105,7 +111,7 @@ pub fn gradient_difference<const D: usize>(
         .map(|i| {
             let mut g = Vector::<D>::zeros();
             for p in nl.of(i) {
-                g += p.grad_w * (f[p.j] - f[i]);
+                g += p.grad_w() * (f[p.j()] - f[i]);
             }
             g * volume
         })
@@ -124,7 +130,7 @@ pub fn velocity_gradient<const D: usize>(
         .map(|i| {
             let mut g = crate::Matrix::<D>::zeros();
             for p in nl.of(i) {
-                g += (v[p.j] - v[i]) * p.grad_w.transpose();
+                g += (v[p.j()] - v[i]) * p.grad_w().transpose();
             }
             g * volume
         })
@@ -134,7 +140,7 @@ pub fn velocity_gradient<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::{Kernel, QuinticSpline};
+    use crate::kernel::QuinticSpline;
     use crate::neighbors::Domain;
 
     fn periodic_lattice(n: usize) -> (Vec<Vector<2>>, Domain<2>, f64) {
@@ -157,7 +163,7 @@ mod tests {
         let vol = dx * dx;
         let divr = position_divergence(&nl, vol);
         assert!(divr.iter().all(|d| (d - 2.0).abs() < 5e-3), "{}", divr[0]);
-        let rho = summation_density(&nl, vol, k.w(0.0));
+        let rho = summation_density(&nl, &k, vol);
         assert!(rho.iter().all(|r| (r - 1.0).abs() < 1e-3), "{}", rho[0]);
     }
 
