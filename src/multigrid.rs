@@ -42,16 +42,22 @@ impl Csr {
         self.diag.len()
     }
 
+    /// `(A x)_r`, with the off-diagonal values taken from `val` (this matrix's own, or a copy
+    /// of them in another precision).
+    #[inline]
+    fn row_product<V: Copy + Into<f64>>(&self, val: &[V], r: usize, x: &[f64]) -> f64 {
+        let mut s = self.diag[r] * x[r];
+        for e in self.row_ptr[r]..self.row_ptr[r + 1] {
+            s += val[e].into() * x[self.col[e] as usize];
+        }
+        s
+    }
+
     /// `y = A x`.
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
         y.par_chunks_mut(BLOCK).enumerate().for_each(|(b, ys)| {
             for (k, yr) in ys.iter_mut().enumerate() {
-                let r = b * BLOCK + k;
-                let mut s = self.diag[r] * x[r];
-                for e in self.row_ptr[r]..self.row_ptr[r + 1] {
-                    s += self.val[e] * x[self.col[e] as usize];
-                }
-                *yr = s;
+                *yr = self.row_product(&self.val, b * BLOCK + k, x);
             }
         });
     }
@@ -64,12 +70,8 @@ impl Csr {
                 let mut xy = 0.0;
                 for (k, yr) in ys.iter_mut().enumerate() {
                     let r = b * BLOCK + k;
-                    let mut s = self.diag[r] * x[r];
-                    for e in self.row_ptr[r]..self.row_ptr[r + 1] {
-                        s += self.val[e] * x[self.col[e] as usize];
-                    }
-                    *yr = s;
-                    xy += x[r] * s;
+                    *yr = self.row_product(&self.val, r, x);
+                    xy += x[r] * *yr;
                 }
                 xy
             })
@@ -286,15 +288,17 @@ impl Multigrid {
         });
         let work_b = levels.iter().map(|l| vec![0.0; l.coarse.n()]).collect();
         let work_x = levels.iter().map(|l| vec![0.0; l.coarse.n()]).collect();
-        let scaled_inv_diag: Vec<Vec<f64>> = std::iter::once(a)
-            .chain(levels.iter().map(|l| &l.coarse))
-            .take(levels.len())
+        // The smoothed levels: the fine matrix and every coarse one but the (dense) coarsest.
+        let smoothed = || {
+            std::iter::once(a)
+                .chain(levels.iter().map(|l| &l.coarse))
+                .take(levels.len())
+        };
+        let scaled_inv_diag: Vec<Vec<f64>> = smoothed()
             .map(|m| m.diag.iter().map(|d| JACOBI_DAMPING / d).collect())
             .collect();
         let work_y = scaled_inv_diag.iter().map(|d| vec![0.0; d.len()]).collect();
-        let vals32: Vec<Vec<f32>> = std::iter::once(a)
-            .chain(levels.iter().map(|l| &l.coarse))
-            .take(levels.len())
+        let vals32: Vec<Vec<f32>> = smoothed()
             .map(|m| m.val.par_iter().map(|&v| v as f32).collect())
             .collect();
         Self {
@@ -353,11 +357,7 @@ impl Multigrid {
                         let mut sum = 0.0;
                         for &i in &lev.members[lev.member_ptr[c]..lev.member_ptr[c + 1]] {
                             let i = i as usize;
-                            let mut ay = m.diag[i] * y[i];
-                            for e in m.row_ptr[i]..m.row_ptr[i + 1] {
-                                ay += v32[e] as f64 * y[m.col[e] as usize];
-                            }
-                            sum += b[i] - ay;
+                            sum += b[i] - m.row_product(v32, i, y);
                         }
                         *out = sum;
                     }
@@ -399,11 +399,7 @@ impl Multigrid {
                     let mut s = 0.0;
                     for (o, x) in xs.iter_mut().enumerate() {
                         let i = blk * BLOCK + o;
-                        let mut ay = m.diag[i] * y[i];
-                        for e in m.row_ptr[i]..m.row_ptr[i + 1] {
-                            ay += v32[e] as f64 * y[m.col[e] as usize];
-                        }
-                        *x = y[i] + dinv[i] * (b[i] - ay);
+                        *x = y[i] + dinv[i] * (b[i] - m.row_product(v32, i, y));
                         s += *x * b[i];
                     }
                     s

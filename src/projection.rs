@@ -228,7 +228,7 @@ pub fn pcg(
     tolerance: f64,
     max_iterations: usize,
 ) -> SolveInfo {
-    pcg_with(a, None, b, x, tolerance, max_iterations)
+    pcg_with(a, MgSource::None, b, x, tolerance, max_iterations)
 }
 
 /// Conjugate gradients for `A x = b` from `x`, preconditioned by one V-cycle of `mg` (built from
@@ -241,7 +241,7 @@ pub fn pcg_multigrid(
     tolerance: f64,
     max_iterations: usize,
 ) -> SolveInfo {
-    pcg_with(a, Some(mg), b, x, tolerance, max_iterations)
+    pcg_with(a, MgSource::Given(mg), b, x, tolerance, max_iterations)
 }
 
 /// The pressure solve as the step runs it: CG with `preconditioner`, where `positions` (of all
@@ -260,20 +260,29 @@ pub fn solve<const D: usize>(
 ) -> SolveInfo {
     match preconditioner {
         Preconditioner::Jacobi => pcg(a, b, x, tolerance, max_iterations),
-        Preconditioner::Multigrid => {
-            let start = pcg(a, b, x, tolerance, 0);
-            if start.converged {
-                return start;
-            }
-            let mut mg = a.multigrid(positions, spacing);
-            pcg_multigrid(a, &mut mg, b, x, tolerance, max_iterations)
-        }
+        Preconditioner::Multigrid => pcg_with(
+            a,
+            MgSource::Build(&|| a.multigrid(positions, spacing)),
+            b,
+            x,
+            tolerance,
+            max_iterations,
+        ),
     }
+}
+
+/// Where [`pcg_with`] gets its multigrid preconditioner, if any.
+enum MgSource<'a> {
+    /// Jacobi.
+    None,
+    Given(&'a mut Multigrid),
+    /// Built once the warm start's residual is known to miss the tolerance.
+    Build(&'a dyn Fn() -> Multigrid),
 }
 
 fn pcg_with(
     a: &PoissonMatrix,
-    mut mg: Option<&mut Multigrid>,
+    source: MgSource<'_>,
     b: &[f64],
     x: &mut [f64],
     tolerance: f64,
@@ -301,6 +310,18 @@ fn pcg_with(
             .iter()
             .map(|&d| if d > 0.0 { 1.0 / d } else { 1.0 })
             .collect();
+    let mut rnorm = dot(&r, &r).sqrt();
+    let needed = rnorm > tolerance * bnorm && max_iterations > 0;
+    let mut built: Multigrid;
+    let mut mg: Option<&mut Multigrid> = match source {
+        MgSource::None => None,
+        MgSource::Given(m) => Some(m),
+        MgSource::Build(build) if needed => {
+            built = build();
+            Some(&mut built)
+        }
+        MgSource::Build(_) => None,
+    };
     let mut z: Vec<f64> = r.iter().zip(&inv_diag).map(|(r, d)| r * d).collect();
     if let Some(mg) = mg.as_deref_mut() {
         mg.apply(&a.a, &r, &mut z);
@@ -311,7 +332,6 @@ fn pcg_with(
     let mut p = z.clone();
     let mut q = vec![0.0; n];
     let mut rz = dot(&r, &z);
-    let mut rnorm = dot(&r, &r).sqrt();
     let mut it = 0;
     // Three fused passes per iteration (q = A p with p.q; the x, r, z updates with r.z and r.r;
     // the p update) instead of nine separate ones: at 40k particles rayon's fork-join per pass

@@ -57,10 +57,8 @@ impl<const D: usize> SurfaceTension<D> for NoSurfaceTension {
     }
 }
 
-use crate::interface::contour::{COLOUR_MARGIN, sample_near_level};
-use crate::interface::{
-    self, C_INTERFACE, ColorSampler, Reconstruction, ReconstructionParams, marching_squares,
-};
+use crate::interface::contour::colour_contour;
+use crate::interface::{self, ColorSampler, Reconstruction, ReconstructionParams};
 use crate::kernel::{AnyKernel, Kernel};
 use rayon::prelude::*;
 use std::any::Any;
@@ -148,25 +146,7 @@ fn sph_interface_length<const D: usize>(
     let g = spacing / 4.0;
     let nx = ((hi.x - lo.x) / g).ceil() as usize + 1;
     let ny = ((hi.y - lo.y) / g).ceil() as usize + 1;
-    let values = if g <= 0.25 * kernel.h() {
-        sample_near_level(
-            |x| sampler.value(x),
-            nx,
-            ny,
-            lo,
-            g,
-            C_INTERFACE,
-            COLOUR_MARGIN,
-        )
-    } else {
-        (0..nx * ny)
-            .into_par_iter()
-            .map(|id| {
-                sampler.value(&(lo + Vector::<2>::new((id % nx) as f64, (id / nx) as f64) * g))
-            })
-            .collect()
-    };
-    Some(marching_squares(&values, nx, ny, lo, g, C_INTERFACE).length)
+    Some(colour_contour(|x| sampler.value(x), nx, ny, lo, g, kernel.h()).length)
 }
 
 impl<const D: usize> SurfaceTension<D> for RbfCsf {

@@ -869,26 +869,18 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             let name = format!("{model}_sigma_{sigma}");
             push_trace_csv(&mut csv, &name, model, sigma, &tr);
             if sigma == 0.05 {
-                quad_series.push(Series {
-                    name: format!("{model} x"),
-                    points: tr
-                        .time
-                        .iter()
-                        .zip(&tr.quadrant)
-                        .map(|(t, q)| (*t, q.0 / r))
-                        .collect(),
-                    markers: false,
-                });
-                quad_series.push(Series {
-                    name: format!("{model} y"),
-                    points: tr
-                        .time
-                        .iter()
-                        .zip(&tr.quadrant)
-                        .map(|(t, q)| (*t, q.1 / r))
-                        .collect(),
-                    markers: false,
-                });
+                for (axis, k) in [("x", 0), ("y", 1)] {
+                    quad_series.push(Series {
+                        name: format!("{model} {axis}"),
+                        points: tr
+                            .time
+                            .iter()
+                            .zip(&tr.quadrant)
+                            .map(|(t, q)| (*t, [q.0, q.1][k] / r))
+                            .collect(),
+                        markers: false,
+                    });
+                }
             }
         }
         let slope = log_log_slope(&pts);

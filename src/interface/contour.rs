@@ -1,5 +1,6 @@
 //! Marching squares for the reconstructed interface in 2D (for pictures and the interface length).
 
+use super::color::C_INTERFACE;
 use crate::Vector;
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -88,6 +89,29 @@ pub fn sample_near_level(
                 + v * ((1.0 - u) * corners[2] + u * corners[3])
         })
         .collect()
+}
+
+/// The contour `C = C_I` of a colour field `f` (values 0 to 1, slope on the scale `h`) on the
+/// `ny x nx` grid of nodes `lo + (i, j) * spacing`: sampled near the level only
+/// ([`sample_near_level`]) when the grid is fine enough for [`COLOUR_MARGIN`] (`spacing <= h / 4`),
+/// else at every node.
+pub fn colour_contour(
+    f: impl Fn(&Vector<2>) -> f64 + Sync,
+    nx: usize,
+    ny: usize,
+    lo: Vector<2>,
+    spacing: f64,
+    h: f64,
+) -> Contour {
+    let values = if spacing <= 0.25 * h {
+        sample_near_level(f, nx, ny, lo, spacing, C_INTERFACE, COLOUR_MARGIN)
+    } else {
+        (0..nx * ny)
+            .into_par_iter()
+            .map(|id| f(&(lo + Vector::<2>::new((id % nx) as f64, (id / nx) as f64) * spacing)))
+            .collect()
+    };
+    marching_squares(&values, nx, ny, lo, spacing, C_INTERFACE)
 }
 
 /// Identifies a crossing by the grid edge it lies on: (i, j, 0) horizontal from node (i, j),

@@ -313,13 +313,7 @@ impl<const D: usize> PartitionOfUnity<D> {
             return self.diffuse_blend(x, n, w.value);
         }
         if w.value <= 0.0 {
-            let nearest = (0..self.centres.len())
-                .min_by(|&a, &b| {
-                    (x - self.centres[a])
-                        .norm_squared()
-                        .total_cmp(&(x - self.centres[b]).norm_squared())
-                })
-                .expect("at least one patch");
+            let nearest = self.nearest_patch(x);
             return self.patches[nearest].eval(x);
         }
         let s = n.value / w.value;
@@ -358,13 +352,7 @@ impl<const D: usize> PartitionOfUnity<D> {
         if let (Some(b), true) = (blended, tau >= 1.0) {
             return b;
         }
-        let nearest = (0..self.centres.len())
-            .min_by(|&a, &b| {
-                (x - self.centres[a])
-                    .norm_squared()
-                    .total_cmp(&(x - self.centres[b]).norm_squared())
-            })
-            .expect("at least one patch");
+        let nearest = self.nearest_patch(x);
         let c = self.centres[nearest];
         let e = self.patches[nearest].eval(&c);
         let lin = FieldEval {
@@ -380,6 +368,17 @@ impl<const D: usize> PartitionOfUnity<D> {
                 hessian: b.hessian * tau + lin.hessian * (1.0 - tau),
             },
         }
+    }
+
+    /// The patch whose centre is nearest to `x`.
+    fn nearest_patch(&self, x: &Vector<D>) -> usize {
+        (0..self.centres.len())
+            .min_by(|&a, &b| {
+                (x - self.centres[a])
+                    .norm_squared()
+                    .total_cmp(&(x - self.centres[b]).norm_squared())
+            })
+            .expect("at least one patch")
     }
 
     /// Blended value only.

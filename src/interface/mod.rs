@@ -249,27 +249,14 @@ impl Reconstruction<2> {
         hi += Vector::repeat(pad);
         let nx = ((hi.x - lo.x) / grid_spacing).ceil() as usize + 1;
         let ny = ((hi.y - lo.y) / grid_spacing).ceil() as usize + 1;
-        let values = if grid_spacing <= 0.25 * self.params.h {
-            contour::sample_near_level(
-                |x| self.fit.value(x),
-                nx,
-                ny,
-                lo,
-                grid_spacing,
-                C_INTERFACE,
-                contour::COLOUR_MARGIN,
-            )
-        } else {
-            (0..nx * ny)
-                .into_par_iter()
-                .map(|id| {
-                    let x =
-                        lo + Vector::<2>::new((id % nx) as f64, (id / nx) as f64) * grid_spacing;
-                    self.fit.value(&x)
-                })
-                .collect()
-        };
-        marching_squares(&values, nx, ny, lo, grid_spacing, C_INTERFACE)
+        contour::colour_contour(
+            |x| self.fit.value(x),
+            nx,
+            ny,
+            lo,
+            grid_spacing,
+            self.params.h,
+        )
     }
 }
 

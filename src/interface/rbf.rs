@@ -120,6 +120,35 @@ fn polynomial_from_coefficients<const D: usize>(
     Ok((c0, c, quad))
 }
 
+/// Checks the input of a fit of `m` points with `n_values` values and a tail of `degree`;
+/// returns the number of polynomial terms.
+fn check_fit_input<const D: usize>(
+    m: usize,
+    n_values: usize,
+    degree: usize,
+) -> Result<usize, InterfaceError> {
+    if !(1..=2).contains(&degree) {
+        return Err(InterfaceError::InvalidParameter {
+            name: "poly_degree",
+            value: degree as f64,
+            allowed: "1 or 2",
+        });
+    }
+    let q = poly_terms(D, degree);
+    if n_values != m {
+        return Err(InterfaceError::InvalidInput(
+            "data points and values differ in length",
+        ));
+    }
+    if m <= q {
+        return Err(InterfaceError::TooFewDataPoints {
+            got: m,
+            need: q + 1,
+        });
+    }
+    Ok(q)
+}
+
 /// Number of polynomial terms of degree `degree` (1 or 2) in `D` dimensions.
 pub fn poly_terms(dim: usize, degree: usize) -> usize {
     match degree {
@@ -177,30 +206,12 @@ impl<const D: usize> CubicRbf<D> {
         rho_choice: RhoChoice,
         degree: usize,
     ) -> Result<Self, InterfaceError> {
-        if !(1..=2).contains(&degree) {
-            return Err(InterfaceError::InvalidParameter {
-                name: "poly_degree",
-                value: degree as f64,
-                allowed: "1 or 2",
-            });
-        }
         let m = points.len();
+        let q = check_fit_input::<D>(m, values.len(), degree)?;
         let rho = match rho_choice {
             RhoChoice::Fixed(r) => r,
             RhoChoice::Gcv { lo, .. } => lo,
         };
-        let q = poly_terms(D, degree);
-        if values.len() != m {
-            return Err(InterfaceError::InvalidInput(
-                "data points and values differ in length",
-            ));
-        }
-        if m <= q {
-            return Err(InterfaceError::TooFewDataPoints {
-                got: m,
-                need: q + 1,
-            });
-        }
         if !(rho >= 0.0 && rho.is_finite()) {
             return Err(InterfaceError::InvalidParameter {
                 name: "rho",
@@ -365,26 +376,8 @@ impl<const D: usize> CubicRbf<D> {
         scale: f64,
         degree: usize,
     ) -> Result<Self, InterfaceError> {
-        if !(1..=2).contains(&degree) {
-            return Err(InterfaceError::InvalidParameter {
-                name: "poly_degree",
-                value: degree as f64,
-                allowed: "1 or 2",
-            });
-        }
         let m = points.len();
-        let q = poly_terms(D, degree);
-        if values.len() != m {
-            return Err(InterfaceError::InvalidInput(
-                "data points and values differ in length",
-            ));
-        }
-        if m <= q {
-            return Err(InterfaceError::TooFewDataPoints {
-                got: m,
-                need: q + 1,
-            });
-        }
+        let q = check_fit_input::<D>(m, values.len(), degree)?;
         let ys: Vec<Vector<D>> = points.iter().map(|p| (p - origin) / scale).collect();
         let ext = ys
             .iter()
