@@ -75,3 +75,49 @@ fn rbf_laplace_jump_at_r_over_dx_20_is_within_2_percent() {
     );
     assert!(err < 0.02, "rbf jump {p} vs {expect}");
 }
+
+/// Kinetic energy over its peak at the end of the square droplet (paper Section V-A, 18 x 18
+/// particles, R/dx = 10), run to `end`.
+fn square_final_over_peak(model: &str, end: f64) -> f64 {
+    let side = 2.1875e-3;
+    let dx = side / 18.0;
+    let text = format!(
+        r#"
+dimension = 2
+[fluid]
+density = 1000.0
+viscosity = 0.3
+surface_tension = 0.05
+[particles]
+spacing = {dx:e}
+shape = {{ kind = "rectangle", center = [0.0, 0.0], size = [{side:e}, {side:e}] }}
+[surface_tension]
+model = "{model}"
+[time]
+end = {end:e}
+"#
+    );
+    let case = case::parse(&text).unwrap().validate::<2>("square").unwrap();
+    let (mut peak, mut last) = (0.0f64, 0.0);
+    run(&case, &quiet(&format!("square-{model}")), |sim, _| {
+        last = sim.particles.kinetic_energy();
+        peak = peak.max(last);
+    })
+    .unwrap();
+    last / peak
+}
+
+/// Target (not met, hence ignored): the square droplet's kinetic energy decays below 1e-3 of its
+/// peak. Measured at t = 20 ms (almost three viscous-capillary times `mu R / sigma`): rbf 1.1e-3
+/// (it falls to 1.2e-3 by 8 ms and then wanders between 1.1e-3 and 2.5e-3 out to 40 ms: the floor
+/// of the spurious currents), Morris 2.5e-3 (4.4e-4 at 7 ms; its floor wanders too).
+#[test]
+#[ignore]
+fn square_droplet_kinetic_energy_decays_below_1e_3_of_its_peak() {
+    let rbf = square_final_over_peak("rbf", 0.02);
+    let morris = square_final_over_peak("morris", 0.02);
+    eprintln!(
+        "square droplet, R/dx = 10, t = 20 ms: final / peak kinetic energy rbf {rbf:.3e}, morris {morris:.3e}"
+    );
+    assert!(rbf < 1e-3, "rbf {rbf:.3e}");
+}
