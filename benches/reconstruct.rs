@@ -7,6 +7,10 @@ use meniscus::Vector;
 use meniscus::interface::{ReconstructionParams, SolverKind, fit_data, reconstruct};
 use meniscus::layout::Shape;
 
+/// The allocator the `meniscus` binary runs with.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 type Solver = (&'static str, fn() -> SolverKind);
 
 const SOLVERS: [Solver; 3] = [

@@ -3,6 +3,10 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use meniscus::case;
 
+/// The allocator the `meniscus` binary runs with.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn drop_case(particles: usize) -> meniscus::case::Case<2> {
     let radius = 4.8e-3;
     let spacing = radius * (std::f64::consts::PI / particles as f64).sqrt();

@@ -18,6 +18,16 @@ pub trait Kernel: Send + Sync {
     /// Radial derivative `dW/dr` (zero at `r = 0`, non-positive everywhere).
     fn dw(&self, r: f64) -> f64;
 
+    /// `W'(r) / r`, zero at `r = 0` (where `grad W` vanishes): `grad_i W = (x_i - x_j) W'(r) / r`.
+    #[inline]
+    fn dw_over_r(&self, r: f64) -> f64 {
+        if r <= 1e-12 * self.h() {
+            0.0
+        } else {
+            self.dw(r) / r
+        }
+    }
+
     /// Gradient with respect to `x_i` of `W(|x_i - x_j|)`, given `rij = x_i - x_j` and `r = |rij|`.
     #[inline]
     fn grad_w<const D: usize>(&self, rij: &Vector<D>, r: f64) -> Vector<D>
@@ -80,20 +90,16 @@ impl Kernel for QuinticSpline {
     }
     #[inline]
     fn dw(&self, r: f64) -> f64 {
+        // The three pieces as truncated powers, `(k - q)_+^4`, without branches: the neighbour
+        // search evaluates this for every pair in a loop that then vectorises. It is the same
+        // function as the piecewise form, piece for piece.
         let q = r / self.h;
-        let p4 = |x: f64| {
+        let p4 = |k: f64| {
+            let x = (k - q).max(0.0);
             let x2 = x * x;
             x2 * x2
         };
-        let v = if q < 1.0 {
-            -5.0 * p4(3.0 - q) + 30.0 * p4(2.0 - q) - 75.0 * p4(1.0 - q)
-        } else if q < 2.0 {
-            -5.0 * p4(3.0 - q) + 30.0 * p4(2.0 - q)
-        } else if q < 3.0 {
-            -5.0 * p4(3.0 - q)
-        } else {
-            0.0
-        };
+        let v = -5.0 * p4(3.0) + 30.0 * p4(2.0) - 75.0 * p4(1.0);
         self.alpha * v / self.h
     }
 }

@@ -171,8 +171,32 @@ impl<const D: usize> CellGrid<D> {
         mut f: impl FnMut(usize, Vector<D>, f64),
     ) {
         debug_assert!(radius <= self.cell_size * (1.0 + 1e-12));
-        let center = self.cell_coords(x);
         let r2 = radius * radius;
+        self.for_each_cell_near(x, |cell| {
+            for &j in cell {
+                let j = j as usize;
+                let d = self.separation(x, &positions[j]);
+                let d2 = d.norm_squared();
+                if d2 < r2 {
+                    f(j, d, d2.sqrt());
+                }
+            }
+        });
+    }
+
+    /// `x - y`, minimum-image in a periodic box.
+    #[inline]
+    fn separation(&self, x: &Vector<D>, y: &Vector<D>) -> Vector<D> {
+        match &self.periodic {
+            Some(dom) => dom.wrap_delta(x - y),
+            None => x - y,
+        }
+    }
+
+    /// Calls `f(indices)` once for each distinct cell of the `3^D` around the cell of `x`.
+    #[inline]
+    fn for_each_cell_near(&self, x: &Vector<D>, mut f: impl FnMut(&[u32])) {
+        let center = self.cell_coords(x);
         // Offsets -1..=1 per axis; in a periodic grid with fewer than 3 cells an axis would visit a
         // cell twice, so duplicates are skipped by visiting distinct cells only.
         let mut visited: [usize; 27] = [usize::MAX; 27];
@@ -209,33 +233,36 @@ impl<const D: usize> CellGrid<D> {
                 self.cell_start[lin] as usize,
                 self.cell_start[lin + 1] as usize,
             );
-            for &j in &self.order[s..e] {
-                let j = j as usize;
-                let mut d = x - positions[j];
-                if let Some(dom) = &self.periodic {
-                    d = dom.wrap_delta(d);
-                }
-                let d2 = d.norm_squared();
-                if d2 < r2 {
-                    f(j, d, d2.sqrt());
-                }
-            }
+            f(&self.order[s..e]);
         }
     }
 }
 
 /// One neighbour `j` of particle `i`, with the kernel derivative evaluated for the pair.
 ///
-/// 32 bytes in 2D: every SPH loop of a step streams the whole list, and those loops are
-/// memory-bound, so `|rij|` and `grad W` are derived on use rather than stored (the list was
-/// 56 bytes a pair). `W` itself is needed by two loops only, which evaluate the kernel.
+/// 16 bytes in 2D: every SPH loop of a step streams the whole list, and those loops are
+/// memory-bound (about 8 GB/s on the 2-core machine), so the pair is stored in single precision
+/// and `|rij|` and `grad W` are derived on use (the list was 56 bytes a pair, then 32).
+/// Single precision costs nothing the method can see: its relative error, 6e-8, is four orders
+/// below the discretisation error of any SPH sum, and the exact antisymmetry of `grad W` that
+/// momentum conservation rests on survives it (`x_j - x_i` is exactly `-(x_i - x_j)`, and both
+/// directions round the same `r`). Every accessor returns double precision, so the sums are
+/// carried in double.
 #[derive(Clone, Copy, Debug)]
 pub struct Pair<const D: usize> {
-    /// `x_i - x_j` (minimum image).
-    pub rij: Vector<D>,
-    /// `W'(r) / r`, so that `grad_i W = rij W'(r) / r` (zero at `r = 0`).
-    pub dw_over_r: f64,
+    rij: nalgebra::SVector<f32, D>,
+    dw_over_r: f32,
     j: u32,
+}
+
+impl<const D: usize> Default for Pair<D> {
+    fn default() -> Self {
+        Self {
+            rij: nalgebra::SVector::<f32, D>::zeros(),
+            dw_over_r: 0.0,
+            j: 0,
+        }
+    }
 }
 
 impl<const D: usize> Pair<D> {
@@ -244,25 +271,35 @@ impl<const D: usize> Pair<D> {
     pub fn j(&self) -> usize {
         self.j as usize
     }
+    /// `x_i - x_j` (minimum image).
+    #[inline]
+    pub fn rij(&self) -> Vector<D> {
+        self.rij.cast::<f64>()
+    }
+    /// `W'(r) / r`, so that `grad_i W = rij W'(r) / r` (zero at `r = 0`).
+    #[inline]
+    pub fn dw_over_r(&self) -> f64 {
+        self.dw_over_r as f64
+    }
     /// `|x_i - x_j|`.
     #[inline]
     pub fn r(&self) -> f64 {
-        self.rij.norm()
+        self.r2().sqrt()
     }
     /// `|x_i - x_j|^2`.
     #[inline]
     pub fn r2(&self) -> f64 {
-        self.rij.norm_squared()
+        self.rij().norm_squared()
     }
     /// `grad_i W(|x_i - x_j|)`, exactly antisymmetric in `i, j`.
     #[inline]
     pub fn grad_w(&self) -> Vector<D> {
-        self.rij * self.dw_over_r
+        self.rij() * self.dw_over_r()
     }
     /// `rij . grad_i W = r W'(r)`.
     #[inline]
     pub fn rij_dot_grad_w(&self) -> f64 {
-        self.rij.norm_squared() * self.dw_over_r
+        self.r2() * self.dw_over_r()
     }
 }
 
@@ -315,14 +352,9 @@ impl<const D: usize> NeighborList<D> {
                     let i = c * CHUNK + k;
                     grid.for_each_near(positions, xi, support, |j, rij, r| {
                         if j != i {
-                            let dw_over_r = if r <= 1e-12 * kernel.h() {
-                                0.0
-                            } else {
-                                kernel.dw(r) / r
-                            };
                             chunk.pairs.push(Pair {
-                                rij,
-                                dw_over_r,
+                                rij: rij.cast::<f32>(),
+                                dw_over_r: kernel.dw_over_r(r) as f32,
                                 j: j as u32,
                             });
                         }
@@ -401,11 +433,11 @@ mod tests {
             assert_eq!(got.len(), expect[i].len(), "particle {i}: neighbour count");
             for (g, e) in got.iter().zip(&expect[i]) {
                 assert_eq!(g.0, e.0);
-                assert!((g.1 - e.1).abs() < 1e-12);
+                assert!((g.1 - e.1).abs() < 1e-7 * e.1);
             }
             for p in nl.of(i) {
                 let d = domain.wrap_delta(x[i] - x[p.j()]);
-                assert!((p.rij - d).norm() < 1e-12);
+                assert!((p.rij() - d).norm() < 1e-7 * d.norm());
             }
             total += got.len();
         }

@@ -168,7 +168,8 @@ impl<const D: usize> Simulation<D> {
         let eps2 = self.eps2();
 
         // Forces at r^n.
-        let nl = NeighborList::build(&self.particles.pos, &self.kernel, &self.domain);
+        let mut nl = std::mem::take(&mut self.workspace.nl);
+        nl.rebuild(&self.particles.pos, &self.kernel, &self.domain);
         let force = self
             .surface_tension
             .compute(&self.particles, &nl)
