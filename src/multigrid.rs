@@ -64,18 +64,15 @@ impl Csr {
 
     /// `y = A x`, returning `x . y` (one pass for CG).
     pub fn apply_dot(&self, x: &[f64], y: &mut [f64]) -> f64 {
-        y.par_chunks_mut(BLOCK)
-            .enumerate()
-            .map(|(b, ys)| {
-                let mut xy = 0.0;
-                for (k, yr) in ys.iter_mut().enumerate() {
-                    let r = b * BLOCK + k;
-                    *yr = self.row_product(&self.val, r, x);
-                    xy += x[r] * *yr;
-                }
-                xy
-            })
-            .sum()
+        ordered_sum(y.par_chunks_mut(BLOCK).enumerate().map(|(b, ys)| {
+            let mut xy = 0.0;
+            for (k, yr) in ys.iter_mut().enumerate() {
+                let r = b * BLOCK + k;
+                *yr = self.row_product(&self.val, r, x);
+                xy += x[r] * *yr;
+            }
+            xy
+        }))
     }
 }
 
@@ -313,6 +310,25 @@ impl Multigrid {
         }
     }
 
+    /// Takes the fine level's diagonal and single-precision values from `a`, a matrix on the
+    /// same rows as the one this hierarchy was built from (see
+    /// [`crate::projection::MultigridCache`]); the coarse levels stay as they are.
+    pub fn refresh_fine(&mut self, a: &Csr) {
+        if self.levels.is_empty() {
+            // The dense factor is of the fine matrix itself; a stale one still preconditions.
+            return;
+        }
+        self.scaled_inv_diag[0]
+            .par_iter_mut()
+            .zip(&a.diag)
+            .for_each(|(s, d)| *s = JACOBI_DAMPING / d);
+        self.vals32[0].resize(a.val.len(), 0.0);
+        self.vals32[0]
+            .par_iter_mut()
+            .zip(&a.val)
+            .for_each(|(s, &v)| *s = v as f32);
+    }
+
     /// Number of levels, the fine and the coarsest (dense) one included.
     pub fn depth(&self) -> usize {
         self.levels.len() + 1
@@ -392,19 +408,15 @@ impl Multigrid {
                 .for_each(|(y, &c)| *y += OVER_CORRECTION * e[c as usize]);
             let y = &*y;
             let out: &mut [f64] = if k == 0 { &mut *z } else { &mut below[k - 1] };
-            let dot_rz = out
-                .par_chunks_mut(BLOCK)
-                .enumerate()
-                .map(|(blk, xs)| {
-                    let mut s = 0.0;
-                    for (o, x) in xs.iter_mut().enumerate() {
-                        let i = blk * BLOCK + o;
-                        *x = y[i] + dinv[i] * (b[i] - m.row_product(v32, i, y));
-                        s += *x * b[i];
-                    }
-                    s
-                })
-                .sum::<f64>();
+            let dot_rz = ordered_sum(out.par_chunks_mut(BLOCK).enumerate().map(|(blk, xs)| {
+                let mut s = 0.0;
+                for (o, x) in xs.iter_mut().enumerate() {
+                    let i = blk * BLOCK + o;
+                    *x = y[i] + dinv[i] * (b[i] - m.row_product(v32, i, y));
+                    s += *x * b[i];
+                }
+                s
+            }));
             if k == 0 {
                 rz = dot_rz;
             }
@@ -418,8 +430,24 @@ fn remove_mean(x: &mut [f64]) {
     x.iter_mut().for_each(|v| *v -= m);
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.par_iter().zip(b).map(|(x, y)| x * y).sum()
+/// `a . b`, summed in a fixed order (see [`ordered_sum`]).
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    ordered_sum(
+        a.par_chunks(BLOCK)
+            .zip(b.par_chunks(BLOCK))
+            .map(|(x, y)| x.iter().zip(y).map(|(x, y)| x * y).sum::<f64>()),
+    )
+}
+
+/// The sum of per-block partial sums, added in block order. Rayon's own `sum` adds the partials
+/// in an order that depends on which thread stole which half, so the last bits of every CG
+/// scalar changed from run to run, and a run was not reproducible: on a drop that is sensitive
+/// to round-off (the oscillation test at R/dx 10) the measured period came out 1.4% or 8.0%.
+pub(crate) fn ordered_sum<I>(partials: I) -> f64
+where
+    I: IndexedParallelIterator<Item = f64>,
+{
+    partials.collect::<Vec<f64>>().iter().sum()
 }
 
 /// Dense Cholesky of the coarsest matrix. A fully periodic system is singular (constants); a

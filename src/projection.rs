@@ -6,7 +6,7 @@
 //! periodic box leaves the constant null space, handled by solving in the zero-mean subspace.
 
 use crate::Vector;
-use crate::multigrid::{Csr, Multigrid};
+use crate::multigrid::{Csr, Multigrid, dot};
 use crate::neighbors::NeighborList;
 use crate::sph::laplacian_weight;
 use rayon::prelude::*;
@@ -211,10 +211,6 @@ pub struct SolveInfo {
     pub converged: bool,
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.par_iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
 fn remove_mean(x: &mut [f64]) {
     let m = x.iter().sum::<f64>() / x.len().max(1) as f64;
     x.iter_mut().for_each(|v| *v -= m);
@@ -245,8 +241,9 @@ pub fn pcg_multigrid(
 }
 
 /// The pressure solve as the step runs it: CG with `preconditioner`, where `positions` (of all
-/// particles) and `spacing` serve the multigrid aggregation. The hierarchy is built only when
-/// the warm start does not already meet the tolerance (a drop at rest, no surface tension).
+/// particles) and `spacing` serve the multigrid aggregation, and `cache` holds the hierarchy of
+/// an earlier step (see [`MultigridCache`]). No hierarchy is built or refreshed when the warm
+/// start already meets the tolerance (a drop at rest, no surface tension).
 #[allow(clippy::too_many_arguments)]
 pub fn solve<const D: usize>(
     a: &PoissonMatrix,
@@ -257,17 +254,91 @@ pub fn solve<const D: usize>(
     x: &mut [f64],
     tolerance: f64,
     max_iterations: usize,
+    cache: &mut MultigridCache,
 ) -> SolveInfo {
     match preconditioner {
         Preconditioner::Jacobi => pcg(a, b, x, tolerance, max_iterations),
-        Preconditioner::Multigrid => pcg_with(
-            a,
-            MgSource::Build(&|| a.multigrid(positions, spacing)),
-            b,
-            x,
-            tolerance,
-            max_iterations,
-        ),
+        Preconditioner::Multigrid => {
+            let mut build = || a.multigrid(positions, spacing);
+            let info = pcg_with(
+                a,
+                MgSource::Cached {
+                    cache: &mut *cache,
+                    build: &mut build,
+                },
+                b,
+                x,
+                tolerance,
+                max_iterations,
+            );
+            cache.record(info.iterations);
+            info
+        }
+    }
+}
+
+/// A multigrid hierarchy kept from one pressure solve to the next.
+///
+/// Particles move a fraction of a spacing per step, so the aggregates and coarse matrices of a
+/// recent step still approximate the current matrix well; the fine level (its diagonal and
+/// single-precision copy) is refreshed from the current matrix every solve, so the smoother is
+/// exact. The cycle stays a symmetric positive-definite preconditioner with any symmetric
+/// positive-definite coarse matrices, so a stale hierarchy can cost iterations, never
+/// correctness. It is rebuilt when the unknowns change (a particle joins or leaves the free
+/// surface, or the particles are reordered), after [`MultigridCache::MAX_AGE`] solves, or once
+/// a solve needs two iterations more than the first one with this hierarchy did. At 40k
+/// particles (free drop) that is one build in 20 steps, at the same 11-12 iterations a solve,
+/// and the setup fell from 10-20 ms a step to under 1 ms (the fine-level refresh).
+#[derive(Clone, Debug, Default)]
+pub struct MultigridCache {
+    mg: Option<Multigrid>,
+    /// The particle of each unknown when the hierarchy was built.
+    rows: Vec<u32>,
+    /// Solves since it was built.
+    age: usize,
+    /// Iterations of the first solve with it.
+    fresh_iterations: usize,
+    last_iterations: usize,
+    builds: usize,
+}
+
+impl MultigridCache {
+    /// Solves after which the hierarchy is rebuilt in any case.
+    pub const MAX_AGE: usize = 20;
+
+    /// Hierarchies built so far.
+    pub fn builds(&self) -> usize {
+        self.builds
+    }
+
+    /// The kept hierarchy, refreshed for `a`, when it is still good for it.
+    fn reusable(&mut self, a: &PoissonMatrix) -> Option<&mut Multigrid> {
+        let fits = self.rows == a.particle_of
+            && self.age < Self::MAX_AGE
+            && self.last_iterations <= self.fresh_iterations + 2;
+        // A hierarchy without coarse levels is a dense factor of the whole (small) matrix:
+        // rebuilt, it solves in one iteration.
+        let mg = self.mg.as_mut().filter(|m| fits && m.depth() > 1)?;
+        mg.refresh_fine(&a.a);
+        Some(mg)
+    }
+
+    fn store(&mut self, a: &PoissonMatrix, mg: Multigrid) -> &mut Multigrid {
+        self.rows.clone_from(&a.particle_of);
+        self.age = 0;
+        self.builds += 1;
+        self.mg.insert(mg)
+    }
+
+    fn record(&mut self, iterations: usize) {
+        if self.mg.is_none() {
+            return;
+        }
+        if self.age == 0 {
+            self.fresh_iterations = iterations;
+        }
+        self.last_iterations = iterations;
+        self.age += 1;
     }
 }
 
@@ -276,8 +347,12 @@ enum MgSource<'a> {
     /// Jacobi.
     None,
     Given(&'a mut Multigrid),
-    /// Built once the warm start's residual is known to miss the tolerance.
-    Build(&'a dyn Fn() -> Multigrid),
+    /// The kept hierarchy, or one built by `build` (and kept), once the warm start's residual
+    /// is known to miss the tolerance.
+    Cached {
+        cache: &'a mut MultigridCache,
+        build: &'a mut dyn FnMut() -> Multigrid,
+    },
 }
 
 fn pcg_with(
@@ -312,15 +387,18 @@ fn pcg_with(
             .collect();
     let mut rnorm = dot(&r, &r).sqrt();
     let needed = rnorm > tolerance * bnorm && max_iterations > 0;
-    let mut built: Multigrid;
     let mut mg: Option<&mut Multigrid> = match source {
         MgSource::None => None,
         MgSource::Given(m) => Some(m),
-        MgSource::Build(build) if needed => {
-            built = build();
-            Some(&mut built)
+        MgSource::Cached { cache, build } if needed => {
+            if cache.reusable(a).is_some() {
+                cache.mg.as_mut()
+            } else {
+                let built = build();
+                Some(cache.store(a, built))
+            }
         }
-        MgSource::Build(_) => None,
+        MgSource::Cached { .. } => None,
     };
     let mut z: Vec<f64> = r.iter().zip(&inv_diag).map(|(r, d)| r * d).collect();
     if let Some(mg) = mg.as_deref_mut() {
@@ -357,7 +435,9 @@ fn pcg_with(
                 }
                 (rz, rr)
             })
-            .reduce(|| (0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+            .collect::<Vec<(f64, f64)>>()
+            .iter()
+            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
         if let Some(mg) = mg.as_deref_mut() {
             rz_new = mg.apply(&a.a, &r, &mut z);
             if a.singular {
@@ -514,6 +594,96 @@ mod tests {
         let (mg, jacobi) = check(&cube, dx);
         eprintln!("3D 18^3: multigrid {mg} iterations, Jacobi {jacobi}");
         assert!(mg <= 25 && 2 * mg < jacobi, "{mg} vs {jacobi}");
+    }
+
+    /// The step's solve keeps its hierarchy: on particles moved by up to 0.1 dx it is reused
+    /// (one build for both solves), and the second solve still reaches the direct solution of its
+    /// own matrix. Repeated, the solve gives the same bits (the CG sums are added in a fixed
+    /// order, so a run is reproducible).
+    #[test]
+    fn a_kept_hierarchy_solves_the_next_matrix_and_solves_repeat_bit_for_bit() {
+        let (x, dx) = square(120);
+        let k = QuinticSpline::new(dx, 2);
+        let system = |x: &[Vector<2>]| {
+            let nl = NeighborList::build(x, &k, &Domain::Free);
+            let fs = detect_free_surface(&position_divergence(&nl, dx * dx), 1.5);
+            let a = PoissonMatrix::assemble(&nl, &fs, dx * dx, 1.0, 0.01 * dx * dx);
+            let b: Vec<f64> = a
+                .particle_of
+                .iter()
+                .map(|&i| (3.0 * x[i as usize].x).sin() + x[i as usize].y)
+                .collect();
+            (a, b)
+        };
+        let mut cache = MultigridCache::default();
+        let (a, b) = system(&x);
+        let mut first = vec![0.0; a.n()];
+        let fresh = solve(
+            &a,
+            Preconditioner::Multigrid,
+            &x,
+            dx,
+            &b,
+            &mut first,
+            1e-10,
+            500,
+            &mut cache,
+        );
+        assert!(fresh.converged, "{fresh:?}");
+        let mut again = vec![0.0; a.n()];
+        let mut other = MultigridCache::default();
+        solve(
+            &a,
+            Preconditioner::Multigrid,
+            &x,
+            dx,
+            &b,
+            &mut again,
+            1e-10,
+            500,
+            &mut other,
+        );
+        assert!(first == again, "two solves of one system differ");
+
+        // Interior particles moved by up to 0.1 dx (the outer layer stays, so the unknowns do).
+        let moved: Vec<Vector<2>> = x
+            .iter()
+            .map(|p| {
+                if p.x.abs().max(p.y.abs()) > 0.5 - 2.0 * dx {
+                    *p
+                } else {
+                    p + Vector::<2>::new((37.0 * p.y).sin(), (29.0 * p.x).cos()) * (0.07 * dx)
+                }
+            })
+            .collect();
+        let (a2, b2) = system(&moved);
+        assert_eq!(a2.particle_of, a.particle_of);
+        let exact = direct_solve(&a2, &b2).unwrap();
+        let mut sol = vec![0.0; a2.n()];
+        let kept = solve(
+            &a2,
+            Preconditioner::Multigrid,
+            &moved,
+            dx,
+            &b2,
+            &mut sol,
+            1e-10,
+            500,
+            &mut cache,
+        );
+        eprintln!(
+            "fresh hierarchy {} iterations, kept {}",
+            fresh.iterations, kept.iterations
+        );
+        assert_eq!(cache.builds(), 1, "the hierarchy was rebuilt");
+        assert!(
+            kept.converged && kept.iterations <= fresh.iterations + 2,
+            "{kept:?} vs {fresh:?}"
+        );
+        let scale = exact.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        for (e, s) in exact.iter().zip(&sol) {
+            assert!((e - s).abs() < 1e-7 * scale, "{e} vs {s}");
+        }
     }
 
     /// A fully periodic box (no free surface: the matrix is singular, constants are its null

@@ -4,7 +4,9 @@ use crate::Vector;
 use crate::kernel::{AnyKernel, Kernel};
 use crate::neighbors::{CellGrid, Domain, NeighborList};
 use crate::particles::Particles;
-use crate::projection::{PoissonMatrix, Preconditioner, SolveInfo, detect_free_surface, solve};
+use crate::projection::{
+    MultigridCache, PoissonMatrix, Preconditioner, SolveInfo, detect_free_surface, solve,
+};
 use crate::shifting::{ShiftingParams, shift_vectors};
 use crate::sph;
 use crate::surface_tension::SurfaceTension;
@@ -110,11 +112,14 @@ pub struct Simulation<const D: usize> {
     pub workspace: Workspace<D>,
 }
 
-/// Buffers a step reuses instead of allocating: the neighbour lists at `r^n` and at `r*`.
+/// What a step keeps for the next: the neighbour lists at `r^n` and at `r*` (their buffers),
+/// and the multigrid hierarchy of the pressure solve.
 #[derive(Clone, Debug, Default)]
 pub struct Workspace<const D: usize> {
     nl: NeighborList<D>,
     nl_star: NeighborList<D>,
+    /// The pressure solve's multigrid hierarchy.
+    pub multigrid: MultigridCache,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -245,6 +250,7 @@ impl<const D: usize> Simulation<D> {
             &mut p_unknown,
             self.params.poisson_tolerance,
             self.params.poisson_max_iterations,
+            &mut self.workspace.multigrid,
         );
         if matrix.singular {
             // No free surface fixes the pressure level; the symmetric pressure gradient is not
