@@ -307,19 +307,41 @@ impl<const D: usize> Pair<D> {
 /// which keeps allocation to a few large blocks (a buffer per particle cost more than the search).
 const CHUNK: usize = 256;
 
-/// The pairs of a run of `CHUNK` consecutive particles.
+/// The pairs of a run of `CHUNK` consecutive particles, and their Verlet candidates.
 #[derive(Clone, Debug, Default)]
 struct Chunk<const D: usize> {
     offsets: Vec<u32>,
     pairs: Vec<Pair<D>>,
+    candidate_offsets: Vec<u32>,
+    candidates: Vec<u32>,
 }
+
+/// Verlet skin, in units of the kernel support: candidates are the particles within
+/// `(1 + SKIN) support`, valid until some particle has moved `SKIN support / 2` from where it was
+/// when they were found.
+const SKIN: f64 = 0.1;
 
 /// Neighbour lists of all particles (self excluded), in compressed-row form per chunk of
 /// consecutive particles.
+///
+/// A rebuild filters a Verlet list of candidates (Verlet 1967) instead of searching the cell
+/// grid: the grid visits `3^D` cells, about three candidates per neighbour in 2D, and its search
+/// cost as much as the rest of the rebuild; the candidates are 1.2 per neighbour. They are found
+/// again by the grid once a particle has moved half the skin, so at the viscous or capillary
+/// step limits (a few hundredths of a spacing per step) one search serves many steps, and at the
+/// CFL limit (a quarter of `h` per step for the fastest particle) nearly every step searches.
+/// The pairs are the same either way: every pair closer than the support at the new positions
+/// was closer than support plus skin at the reference positions.
 #[derive(Clone, Debug, Default)]
 pub struct NeighborList<const D: usize> {
     n: usize,
     chunks: Vec<Chunk<D>>,
+    /// Positions when the candidates were found (empty: none yet), the support they were found
+    /// for, and the domain.
+    reference: Vec<Vector<D>>,
+    reference_support: f64,
+    reference_domain: Option<Domain<D>>,
+    searches: usize,
 }
 
 impl<const D: usize> NeighborList<D> {
@@ -330,35 +352,95 @@ impl<const D: usize> NeighborList<D> {
         nl
     }
 
-    /// As [`NeighborList::build`], reusing this list's buffers. A list is tens of megabytes at
-    /// 40k particles; allocated afresh every step, its pages were faulted in again each time,
-    /// which cost as much as the search.
-    pub fn rebuild(&mut self, positions: &[Vector<D>], kernel: &impl Kernel, domain: &Domain<D>) {
-        let support = kernel.support();
-        let grid = CellGrid::with_domain(positions, support, domain);
-        self.chunks
-            .resize_with(positions.len().div_ceil(CHUNK), Chunk::default);
+    /// Cell-grid searches for candidates so far (the rest of the rebuilds reused them).
+    pub fn searches(&self) -> usize {
+        self.searches
+    }
+
+    /// Whether every particle is within half the skin of its reference position.
+    fn candidates_valid(&self, positions: &[Vector<D>], support: f64, domain: &Domain<D>) -> bool {
+        if self.reference.len() != positions.len()
+            || self.reference_support != support
+            || self.reference_domain.as_ref() != Some(domain)
+        {
+            return false;
+        }
+        let limit2 = (0.5 * SKIN * support).powi(2);
+        positions
+            .par_iter()
+            .zip(&self.reference)
+            .all(|(x, r)| domain.wrap_delta(x - r).norm_squared() < limit2)
+    }
+
+    /// Finds every particle's candidates, the particles within `(1 + SKIN) support`.
+    fn search_candidates(&mut self, positions: &[Vector<D>], support: f64, domain: &Domain<D>) {
+        let radius = (1.0 + SKIN) * support;
+        let grid = CellGrid::with_domain(positions, radius, domain);
         self.chunks
             .par_iter_mut()
             .zip(positions.par_chunks(CHUNK))
             .enumerate()
             .for_each(|(c, (chunk, xs))| {
+                chunk.candidate_offsets.clear();
+                chunk.candidates.clear();
+                chunk.candidate_offsets.push(0);
+                for (k, xi) in xs.iter().enumerate() {
+                    let i = c * CHUNK + k;
+                    grid.for_each_near(positions, xi, radius, |j, _, _| {
+                        if j != i {
+                            chunk.candidates.push(j as u32);
+                        }
+                    });
+                    chunk.candidate_offsets.push(chunk.candidates.len() as u32);
+                }
+            });
+        self.reference.clear();
+        self.reference.extend_from_slice(positions);
+        self.reference_support = support;
+        self.reference_domain = Some(domain.clone());
+        self.searches += 1;
+    }
+
+    /// As [`NeighborList::build`], reusing this list's buffers (a list is megabytes at 40k
+    /// particles; allocated afresh every step, its pages were faulted in again each time) and,
+    /// while they are valid, its Verlet candidates.
+    pub fn rebuild(&mut self, positions: &[Vector<D>], kernel: &impl Kernel, domain: &Domain<D>) {
+        let support = kernel.support();
+        self.chunks
+            .resize_with(positions.len().div_ceil(CHUNK), Chunk::default);
+        if !self.candidates_valid(positions, support, domain) {
+            self.search_candidates(positions, support, domain);
+        }
+        let r2 = support * support;
+        let periodic = matches!(domain, Domain::Periodic { .. });
+        self.chunks
+            .par_iter_mut()
+            .zip(positions.par_chunks(CHUNK))
+            .for_each(|(chunk, xs)| {
                 chunk.offsets.clear();
                 chunk.pairs.clear();
                 chunk.offsets.reserve(xs.len() + 1);
-                chunk.pairs.reserve(xs.len() * 40);
+                chunk.pairs.reserve(chunk.candidates.len());
                 chunk.offsets.push(0);
                 for (k, xi) in xs.iter().enumerate() {
-                    let i = c * CHUNK + k;
-                    grid.for_each_near(positions, xi, support, |j, rij, r| {
-                        if j != i {
+                    let (s, e) = (
+                        chunk.candidate_offsets[k] as usize,
+                        chunk.candidate_offsets[k + 1] as usize,
+                    );
+                    for &j in &chunk.candidates[s..e] {
+                        let mut d = xi - positions[j as usize];
+                        if periodic {
+                            d = domain.wrap_delta(d);
+                        }
+                        let d2 = d.norm_squared();
+                        if d2 < r2 {
                             chunk.pairs.push(Pair {
-                                rij: rij.cast::<f32>(),
-                                dw_over_r: kernel.dw_over_r(r) as f32,
-                                j: j as u32,
+                                rij: d.cast::<f32>(),
+                                dw_over_r: kernel.dw_over_r(d2.sqrt()) as f32,
+                                j,
                             });
                         }
-                    });
+                    }
                     chunk.offsets.push(chunk.pairs.len() as u32);
                 }
             });
@@ -477,6 +559,52 @@ mod tests {
                 max: Vector::<2>::new(0.75, 0.8),
             },
         );
+    }
+
+    /// Pairs of `nl` as sorted `(i, j, r)`.
+    fn pairs_of<const D: usize>(nl: &NeighborList<D>) -> Vec<(usize, usize, f64)> {
+        let mut v: Vec<(usize, usize, f64)> = (0..nl.len())
+            .flat_map(|i| nl.of(i).iter().map(move |p| (i, p.j(), p.r())))
+            .collect();
+        v.sort_by_key(|a| (a.0, a.1));
+        v
+    }
+
+    /// A rebuild from kept Verlet candidates gives exactly the pairs of a fresh search, while
+    /// the particles move less than half the skin (one search), and searches again once one
+    /// moves more; free and periodic.
+    #[test]
+    fn rebuilds_from_verlet_candidates_match_a_fresh_search() {
+        for domain in [
+            Domain::Free,
+            Domain::Periodic {
+                min: Vector::<2>::zeros(),
+                max: Vector::<2>::repeat(3.0),
+            },
+        ] {
+            let mut rng = ChaCha8Rng::seed_from_u64(7);
+            let mut x: Vec<Vector<2>> = (0..2000)
+                .map(|_| Vector::<2>::from_fn(|_, _| rng.random_range(0.0..3.0)))
+                .collect();
+            let kernel = QuinticSpline::new(0.05, 2);
+            let step = 0.2 * SKIN * kernel.support();
+            let mut nl = NeighborList::build(&x, &kernel, &domain);
+            for k in 0..4 {
+                for p in &mut x {
+                    let dir = Vector::<2>::from_fn(|_, _| rng.random_range(-1.0..1.0));
+                    *p = domain.wrap_position(*p + dir.normalize() * step);
+                }
+                nl.rebuild(&x, &kernel, &domain);
+                assert_eq!(nl.searches(), if k < 2 { 1 } else { 2 + (k - 2) / 2 });
+                let fresh = NeighborList::build(&x, &kernel, &domain);
+                let (got, want) = (pairs_of(&nl), pairs_of(&fresh));
+                assert_eq!(got.len(), want.len(), "move {k}: pair count");
+                for (g, w) in got.iter().zip(&want) {
+                    assert_eq!((g.0, g.1), (w.0, w.1));
+                    assert!((g.2 - w.2).abs() <= 1e-12 * w.2);
+                }
+            }
+        }
     }
 
     #[test]

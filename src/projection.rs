@@ -130,21 +130,37 @@ impl PoissonMatrix {
                 blk
             })
             .collect();
+        // The blocks are joined in parallel, each copied into its own part of the matrix: a
+        // serial join of the million entries of a 40k-particle matrix took longer than building
+        // the blocks.
         let nnz: usize = blocks.iter().map(|b| b.col.len()).sum();
         let mut row_ptr = Vec::with_capacity(particle_of.len() + 1);
         row_ptr.push(0);
-        let mut col = Vec::with_capacity(nnz);
-        let mut val = Vec::with_capacity(nnz);
         let mut diag = Vec::with_capacity(particle_of.len());
         let mut boundary_rhs = Vec::with_capacity(particle_of.len());
-        for blk in blocks {
-            let base = col.len();
+        for blk in &blocks {
+            let base = *row_ptr.last().unwrap();
             row_ptr.extend(blk.row_end.iter().map(|e| base + e));
-            col.extend_from_slice(&blk.col);
-            val.extend_from_slice(&blk.val);
             diag.extend_from_slice(&blk.diag);
             boundary_rhs.extend_from_slice(&blk.known);
         }
+        let mut col = vec![0u32; nnz];
+        let mut val = vec![0.0; nnz];
+        let mut parts = Vec::with_capacity(blocks.len());
+        let (mut col_rest, mut val_rest) = (&mut col[..], &mut val[..]);
+        for blk in &blocks {
+            let (c, cr) = col_rest.split_at_mut(blk.col.len());
+            let (v, vr) = val_rest.split_at_mut(blk.val.len());
+            parts.push((c, v));
+            (col_rest, val_rest) = (cr, vr);
+        }
+        parts
+            .into_par_iter()
+            .zip(&blocks)
+            .for_each(|((c, v), blk)| {
+                c.copy_from_slice(&blk.col);
+                v.copy_from_slice(&blk.val);
+            });
         let singular = particle_of.len() == n && n > 0;
         Self {
             unknown_of,
