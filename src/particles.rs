@@ -12,6 +12,8 @@ pub struct Particles<const D: usize> {
     pub vel: Vec<Vector<D>>,
     /// Pressure from the last projection.
     pub pressure: Vec<f64>,
+    /// `dp/dt` over the last step, for the extrapolated warm start of the pressure solve.
+    pub pressure_rate: Vec<f64>,
     /// Summation density `m sum_j W_ij` (a diagnostic: the solver itself is incompressible).
     pub density: Vec<f64>,
     /// Free-surface flag of the last projection (pressure held at zero).
@@ -39,6 +41,7 @@ impl<const D: usize> Particles<D> {
             pos,
             vel,
             pressure: vec![0.0; n],
+            pressure_rate: vec![0.0; n],
             density: vec![rho0; n],
             free_surface: vec![false; n],
             curvature: vec![0.0; n],
@@ -73,6 +76,7 @@ impl<const D: usize> Particles<D> {
         permute(&mut self.pos, order);
         permute(&mut self.vel, order);
         permute(&mut self.pressure, order);
+        permute(&mut self.pressure_rate, order);
         permute(&mut self.density, order);
         permute(&mut self.free_surface, order);
         permute(&mut self.curvature, order);
