@@ -700,6 +700,28 @@ mod tests {
         for (e, s) in exact.iter().zip(&sol) {
             assert!((e - s).abs() < 1e-7 * scale, "{e} vs {s}");
         }
+
+        // One particle fewer among the unknowns: the kept hierarchy no longer fits, and is rebuilt.
+        let nl = NeighborList::build(&moved, &k, &Domain::Free);
+        let mut fs = detect_free_surface(&position_divergence(&nl, dx * dx), 1.5);
+        let inner = fs.iter().position(|f| !f).unwrap();
+        fs[inner] = true;
+        let a3 = PoissonMatrix::assemble(&nl, &fs, dx * dx, 1.0, 0.01 * dx * dx);
+        let b3 = vec![1.0; a3.n()];
+        let mut sol3 = vec![0.0; a3.n()];
+        let info = solve(
+            &a3,
+            Preconditioner::Multigrid,
+            &moved,
+            dx,
+            &b3,
+            &mut sol3,
+            1e-10,
+            500,
+            &mut cache,
+        );
+        assert!(info.converged, "{info:?}");
+        assert_eq!(cache.builds(), 2, "a changed set of unknowns must rebuild");
     }
 
     /// A fully periodic box (no free surface: the matrix is singular, constants are its null
