@@ -53,6 +53,40 @@ impl Csr {
         s
     }
 
+    /// The rows of `blocks`, one block after the other (each block's `row_ptr` starts at 0).
+    /// The entries are copied in parallel, each block into its own part: a serial join of the
+    /// million entries of a 40k-particle matrix took longer than building the blocks.
+    pub fn concat(blocks: &[Csr]) -> Csr {
+        let rows: usize = blocks.iter().map(|b| b.n()).sum();
+        let nnz: usize = blocks.iter().map(|b| b.col.len()).sum();
+        let mut out = Csr {
+            diag: Vec::with_capacity(rows),
+            row_ptr: Vec::with_capacity(rows + 1),
+            col: vec![0; nnz],
+            val: vec![0.0; nnz],
+        };
+        out.row_ptr.push(0);
+        for blk in blocks {
+            let base = *out.row_ptr.last().unwrap();
+            out.row_ptr
+                .extend(blk.row_ptr[1..].iter().map(|e| base + e));
+            out.diag.extend_from_slice(&blk.diag);
+        }
+        let mut parts = Vec::with_capacity(blocks.len());
+        let (mut col_rest, mut val_rest) = (&mut out.col[..], &mut out.val[..]);
+        for blk in blocks {
+            let (c, cr) = col_rest.split_at_mut(blk.col.len());
+            let (v, vr) = val_rest.split_at_mut(blk.val.len());
+            parts.push((c, v));
+            (col_rest, val_rest) = (cr, vr);
+        }
+        parts.into_par_iter().zip(blocks).for_each(|((c, v), blk)| {
+            c.copy_from_slice(&blk.col);
+            v.copy_from_slice(&blk.val);
+        });
+        out
+    }
+
     /// `y = A x`.
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
         y.par_chunks_mut(BLOCK).enumerate().for_each(|(b, ys)| {
@@ -203,23 +237,7 @@ fn galerkin(a: &Csr, member_ptr: &[usize], members: &[u32], aggregate: &[u32]) -
             blk
         })
         .collect();
-    let nnz = blocks.iter().map(|b| b.col.len()).sum();
-    let mut out = Csr {
-        diag: Vec::with_capacity(nc),
-        row_ptr: Vec::with_capacity(nc + 1),
-        col: Vec::with_capacity(nnz),
-        val: Vec::with_capacity(nnz),
-    };
-    out.row_ptr.push(0);
-    for blk in blocks {
-        let base = out.col.len();
-        out.row_ptr
-            .extend(blk.row_ptr[1..].iter().map(|e| base + e));
-        out.col.extend_from_slice(&blk.col);
-        out.val.extend_from_slice(&blk.val);
-        out.diag.extend_from_slice(&blk.diag);
-    }
-    out
+    Csr::concat(&blocks)
 }
 
 /// Rows of each aggregate, grouped (a counting sort).
@@ -425,7 +443,8 @@ impl Multigrid {
     }
 }
 
-fn remove_mean(x: &mut [f64]) {
+/// Subtracts the mean of `x` from every entry.
+pub(crate) fn remove_mean(x: &mut [f64]) {
     let m = x.iter().sum::<f64>() / x.len().max(1) as f64;
     x.iter_mut().for_each(|v| *v -= m);
 }

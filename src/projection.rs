@@ -6,7 +6,7 @@
 //! periodic box leaves the constant null space, handled by solving in the zero-mean subspace.
 
 use crate::Vector;
-use crate::multigrid::{Csr, Multigrid, dot};
+use crate::multigrid::{Csr, Multigrid, dot, remove_mean};
 use crate::neighbors::NeighborList;
 use crate::sph::laplacian_weight;
 use rayon::prelude::*;
@@ -30,26 +30,11 @@ pub fn default_surface_threshold(dim: usize) -> f64 {
 /// cores at 10k particles.
 const ROW_BLOCK: usize = 1024;
 
-/// A block of consecutive rows of `A` as assembled: diagonals, boundary parts of the right-hand
-/// side, and the off-diagonal entries in CSR form (`row_end` relative to the block).
+/// A block of consecutive rows of `A` as assembled, and the boundary parts of their
+/// right-hand sides.
 struct AssembledBlock {
-    diag: Vec<f64>,
+    rows: Csr,
     known: Vec<f64>,
-    row_end: Vec<usize>,
-    col: Vec<u32>,
-    val: Vec<f64>,
-}
-
-impl AssembledBlock {
-    fn with_capacity(rows: usize, entries: usize) -> Self {
-        Self {
-            diag: Vec::with_capacity(rows),
-            known: Vec::with_capacity(rows),
-            row_end: Vec::with_capacity(rows),
-            col: Vec::with_capacity(entries),
-            val: Vec::with_capacity(entries),
-        }
-    }
 }
 
 /// `A = -lap` restricted to the particles that are not on the free surface, in CSR form.
@@ -104,7 +89,16 @@ impl PoissonMatrix {
         let blocks: Vec<AssembledBlock> = particle_of
             .par_chunks(ROW_BLOCK)
             .map(|rows| {
-                let mut blk = AssembledBlock::with_capacity(rows.len(), 32 * rows.len());
+                let mut blk = AssembledBlock {
+                    rows: Csr {
+                        diag: Vec::with_capacity(rows.len()),
+                        row_ptr: Vec::with_capacity(rows.len() + 1),
+                        col: Vec::with_capacity(32 * rows.len()),
+                        val: Vec::with_capacity(32 * rows.len()),
+                    },
+                    known: Vec::with_capacity(rows.len()),
+                };
+                blk.rows.row_ptr.push(0);
                 for &i in rows {
                     let mut diag = 0.0;
                     let mut known = 0.0;
@@ -113,8 +107,8 @@ impl PoissonMatrix {
                         diag += a;
                         match unknown_of[p.j()] {
                             Some(u) => {
-                                blk.col.push(u);
-                                blk.val.push(-a);
+                                blk.rows.col.push(u);
+                                blk.rows.val.push(-a);
                             }
                             None => {
                                 if let Some(b) = boundary {
@@ -123,54 +117,24 @@ impl PoissonMatrix {
                             }
                         }
                     }
-                    blk.diag.push(diag);
+                    blk.rows.diag.push(diag);
+                    blk.rows.row_ptr.push(blk.rows.col.len());
                     blk.known.push(known);
-                    blk.row_end.push(blk.col.len());
                 }
                 blk
             })
             .collect();
-        // The blocks are joined in parallel, each copied into its own part of the matrix: a
-        // serial join of the million entries of a 40k-particle matrix took longer than building
-        // the blocks.
-        let nnz: usize = blocks.iter().map(|b| b.col.len()).sum();
-        let mut row_ptr = Vec::with_capacity(particle_of.len() + 1);
-        row_ptr.push(0);
-        let mut diag = Vec::with_capacity(particle_of.len());
-        let mut boundary_rhs = Vec::with_capacity(particle_of.len());
-        for blk in &blocks {
-            let base = *row_ptr.last().unwrap();
-            row_ptr.extend(blk.row_end.iter().map(|e| base + e));
-            diag.extend_from_slice(&blk.diag);
-            boundary_rhs.extend_from_slice(&blk.known);
-        }
-        let mut col = vec![0u32; nnz];
-        let mut val = vec![0.0; nnz];
-        let mut parts = Vec::with_capacity(blocks.len());
-        let (mut col_rest, mut val_rest) = (&mut col[..], &mut val[..]);
-        for blk in &blocks {
-            let (c, cr) = col_rest.split_at_mut(blk.col.len());
-            let (v, vr) = val_rest.split_at_mut(blk.val.len());
-            parts.push((c, v));
-            (col_rest, val_rest) = (cr, vr);
-        }
-        parts
-            .into_par_iter()
-            .zip(&blocks)
-            .for_each(|((c, v), blk)| {
-                c.copy_from_slice(&blk.col);
-                v.copy_from_slice(&blk.val);
-            });
+        let boundary_rhs = blocks
+            .iter()
+            .flat_map(|b| b.known.iter().copied())
+            .collect();
+        let blocks: Vec<Csr> = blocks.into_iter().map(|b| b.rows).collect();
+        let a = Csr::concat(&blocks);
         let singular = particle_of.len() == n && n > 0;
         Self {
             unknown_of,
             particle_of,
-            a: Csr {
-                diag,
-                row_ptr,
-                col,
-                val,
-            },
+            a,
             singular,
             boundary_rhs,
         }
@@ -225,11 +189,6 @@ pub struct SolveInfo {
     pub relative_residual: f64,
     /// Whether the tolerance was reached.
     pub converged: bool,
-}
-
-fn remove_mean(x: &mut [f64]) {
-    let m = x.iter().sum::<f64>() / x.len().max(1) as f64;
-    x.iter_mut().for_each(|v| *v -= m);
 }
 
 /// Jacobi-preconditioned conjugate gradients for `A x = b`, starting from `x` (warm start).
@@ -327,23 +286,33 @@ impl MultigridCache {
         self.builds
     }
 
-    /// The kept hierarchy, refreshed for `a`, when it is still good for it.
-    fn reusable(&mut self, a: &PoissonMatrix) -> Option<&mut Multigrid> {
-        let fits = self.rows == a.particle_of
-            && self.age < Self::MAX_AGE
-            && self.last_iterations <= self.fresh_iterations + 2;
+    /// The hierarchy for `a`: the kept one, refreshed, while it is still good for it, else one
+    /// built by `build` (and kept).
+    fn hierarchy(
+        &mut self,
+        a: &PoissonMatrix,
+        build: &mut dyn FnMut() -> Multigrid,
+    ) -> &mut Multigrid {
         // A hierarchy without coarse levels is a dense factor of the whole (small) matrix:
         // rebuilt, it solves in one iteration.
-        let mg = self.mg.as_mut().filter(|m| fits && m.depth() > 1)?;
-        mg.refresh_fine(&a.a);
-        Some(mg)
-    }
-
-    fn store(&mut self, a: &PoissonMatrix, mg: Multigrid) -> &mut Multigrid {
-        self.rows.clone_from(&a.particle_of);
-        self.age = 0;
-        self.builds += 1;
-        self.mg.insert(mg)
+        let fits = self.rows == a.particle_of
+            && self.age < Self::MAX_AGE
+            && self.last_iterations <= self.fresh_iterations + 2
+            && self.mg.as_ref().is_some_and(|m| m.depth() > 1);
+        if !fits {
+            self.mg = Some(build());
+            self.rows.clone_from(&a.particle_of);
+            self.age = 0;
+            self.builds += 1;
+        }
+        let mg = self
+            .mg
+            .as_mut()
+            .expect("a hierarchy was just kept or built");
+        if fits {
+            mg.refresh_fine(&a.a);
+        }
+        mg
     }
 
     fn record(&mut self, iterations: usize) {
@@ -406,14 +375,7 @@ fn pcg_with(
     let mut mg: Option<&mut Multigrid> = match source {
         MgSource::None => None,
         MgSource::Given(m) => Some(m),
-        MgSource::Cached { cache, build } if needed => {
-            if cache.reusable(a).is_some() {
-                cache.mg.as_mut()
-            } else {
-                let built = build();
-                Some(cache.store(a, built))
-            }
-        }
+        MgSource::Cached { cache, build } if needed => Some(cache.hierarchy(a, build)),
         MgSource::Cached { .. } => None,
     };
     let mut z: Vec<f64> = r.iter().zip(&inv_diag).map(|(r, d)| r * d).collect();
@@ -526,6 +488,25 @@ mod tests {
         (s.lattice(dx), dx)
     }
 
+    /// The pressure matrix of the lattice `x` (spacing `dx`, free space, the default
+    /// free-surface threshold) and the right-hand side `sin 3x + y` on its unknowns.
+    fn test_system<const D: usize>(x: &[Vector<D>], dx: f64) -> (PoissonMatrix, Vec<f64>) {
+        let k = QuinticSpline::new(dx, D);
+        let nl = NeighborList::build(x, &k, &Domain::Free);
+        let volume = dx.powi(D as i32);
+        let fs = detect_free_surface(
+            &position_divergence(&nl, volume),
+            default_surface_threshold(D),
+        );
+        let a = PoissonMatrix::assemble(&nl, &fs, volume, 1.0, 0.01 * dx * dx);
+        let b: Vec<f64> = a
+            .particle_of
+            .iter()
+            .map(|&i| (3.0 * x[i as usize][0]).sin() + x[i as usize][1])
+            .collect();
+        (a, b)
+    }
+
     #[test]
     fn free_surface_is_the_outer_layer_of_a_square() {
         let (x, dx) = square(30);
@@ -544,15 +525,7 @@ mod tests {
     #[test]
     fn pcg_matches_the_sparse_direct_solve() {
         let (x, dx) = square(40);
-        let k = QuinticSpline::new(dx, 2);
-        let nl = NeighborList::build(&x, &k, &Domain::Free);
-        let fs = detect_free_surface(&position_divergence(&nl, dx * dx), 1.5);
-        let a = PoissonMatrix::assemble(&nl, &fs, dx * dx, 1.0, 0.01 * dx * dx);
-        let b: Vec<f64> = a
-            .particle_of
-            .iter()
-            .map(|&i| (3.0 * x[i as usize].x).sin() + x[i as usize].y)
-            .collect();
+        let (a, b) = test_system(&x, dx);
         let exact = direct_solve(&a, &b).unwrap();
         let mut it = vec![0.0; a.n()];
         let info = pcg(&a, &b, &mut it, 1e-12, 5000);
@@ -571,18 +544,7 @@ mod tests {
     #[test]
     fn multigrid_pcg_matches_the_direct_solve() {
         fn check<const D: usize>(x: &[Vector<D>], dx: f64) -> (usize, usize) {
-            let k = QuinticSpline::new(dx, D);
-            let nl = NeighborList::build(x, &k, &Domain::Free);
-            let fs = detect_free_surface(
-                &position_divergence(&nl, dx.powi(D as i32)),
-                default_surface_threshold(D),
-            );
-            let a = PoissonMatrix::assemble(&nl, &fs, dx.powi(D as i32), 1.0, 0.01 * dx * dx);
-            let b: Vec<f64> = a
-                .particle_of
-                .iter()
-                .map(|&i| (3.0 * x[i as usize][0]).sin() + x[i as usize][1])
-                .collect();
+            let (a, b) = test_system(x, dx);
             let exact = direct_solve(&a, &b).unwrap();
             let mut mg = a.multigrid(x, dx);
             assert!(mg.depth() >= 2, "depth {}", mg.depth());
@@ -619,20 +581,8 @@ mod tests {
     #[test]
     fn a_kept_hierarchy_solves_the_next_matrix_and_solves_repeat_bit_for_bit() {
         let (x, dx) = square(120);
-        let k = QuinticSpline::new(dx, 2);
-        let system = |x: &[Vector<2>]| {
-            let nl = NeighborList::build(x, &k, &Domain::Free);
-            let fs = detect_free_surface(&position_divergence(&nl, dx * dx), 1.5);
-            let a = PoissonMatrix::assemble(&nl, &fs, dx * dx, 1.0, 0.01 * dx * dx);
-            let b: Vec<f64> = a
-                .particle_of
-                .iter()
-                .map(|&i| (3.0 * x[i as usize].x).sin() + x[i as usize].y)
-                .collect();
-            (a, b)
-        };
         let mut cache = MultigridCache::default();
-        let (a, b) = system(&x);
+        let (a, b) = test_system(&x, dx);
         let mut first = vec![0.0; a.n()];
         let fresh = solve(
             &a,
@@ -672,7 +622,7 @@ mod tests {
                 }
             })
             .collect();
-        let (a2, b2) = system(&moved);
+        let (a2, b2) = test_system(&moved, dx);
         assert_eq!(a2.particle_of, a.particle_of);
         let exact = direct_solve(&a2, &b2).unwrap();
         let mut sol = vec![0.0; a2.n()];
@@ -702,6 +652,7 @@ mod tests {
         }
 
         // One particle fewer among the unknowns: the kept hierarchy no longer fits, and is rebuilt.
+        let k = QuinticSpline::new(dx, 2);
         let nl = NeighborList::build(&moved, &k, &Domain::Free);
         let mut fs = detect_free_surface(&position_divergence(&nl, dx * dx), 1.5);
         let inner = fs.iter().position(|f| !f).unwrap();
