@@ -34,11 +34,7 @@ pub trait Kernel: Send + Sync {
     where
         Self: Sized,
     {
-        if r <= 1e-12 * self.h() {
-            Vector::<D>::zeros()
-        } else {
-            rij * (self.dw(r) / r)
-        }
+        rij * self.dw_over_r(r)
     }
 }
 

@@ -412,7 +412,6 @@ impl<const D: usize> NeighborList<D> {
             self.search_candidates(positions, support, domain);
         }
         let r2 = support * support;
-        let periodic = matches!(domain, Domain::Periodic { .. });
         self.chunks
             .par_iter_mut()
             .zip(positions.par_chunks(CHUNK))
@@ -428,10 +427,7 @@ impl<const D: usize> NeighborList<D> {
                         chunk.candidate_offsets[k + 1] as usize,
                     );
                     for &j in &chunk.candidates[s..e] {
-                        let mut d = xi - positions[j as usize];
-                        if periodic {
-                            d = domain.wrap_delta(d);
-                        }
+                        let d = domain.wrap_delta(xi - positions[j as usize]);
                         let d2 = d.norm_squared();
                         if d2 < r2 {
                             chunk.pairs.push(Pair {
