@@ -3,6 +3,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use meniscus::case;
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 /// The allocator the `meniscus` binary runs with.
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
@@ -56,23 +59,7 @@ fn step_by_model(c: &mut Criterion) {
         let dx = 6.25e-5;
         let side = (ratio * std::f64::consts::PI.sqrt()).round() * dx;
         for model in ["none", "morris", "rbf"] {
-            let text = format!(
-                r#"
-dimension = 2
-[fluid]
-density = 1000.0
-viscosity = 0.3
-surface_tension = 0.05
-[particles]
-spacing = {dx:e}
-shape = {{ kind = "rectangle", center = [0.0, 0.0], size = [{side:e}, {side:e}] }}
-[surface_tension]
-model = "{model}"
-[time]
-end = 1.0
-"#
-            );
-            let case = case::parse(&text).unwrap().validate::<2>("bench").unwrap();
+            let case = common::droplet_case(model, dx, &common::square(side), 1.0);
             let mut sim = case.build();
             for _ in 0..3 {
                 sim.step().unwrap();

@@ -1,6 +1,8 @@
 //! Surface tension in the solver: the Laplace jump of a static drop, and the square droplet.
 
 use meniscus::case;
+
+mod common;
 use meniscus::run::{RunOptions, equivalent_radius, run};
 
 fn quiet(name: &str) -> RunOptions {
@@ -13,24 +15,7 @@ fn quiet(name: &str) -> RunOptions {
 
 fn static_drop(model: &str, radius_over_dx: f64) -> case::Case<2> {
     let dx = 6.25e-5;
-    let text = format!(
-        r#"
-dimension = 2
-[fluid]
-density = 1000.0
-viscosity = 0.3
-surface_tension = 0.05
-[particles]
-spacing = {dx:e}
-shape = {{ kind = "circle", center = [0.0, 0.0], radius = {r:e} }}
-[surface_tension]
-model = "{model}"
-[time]
-end = 3.0e-4
-"#,
-        r = radius_over_dx * dx
-    );
-    case::parse(&text).unwrap().validate::<2>("static").unwrap()
+    common::droplet_case(model, dx, &common::circle(radius_over_dx * dx), 3.0e-4)
 }
 
 /// Mean centre pressure over the last third of the run, and `sigma / R` of the drop's area.
@@ -80,24 +65,7 @@ fn rbf_laplace_jump_at_r_over_dx_20_is_within_2_percent() {
 /// particles, R/dx = 10), run to `end`.
 fn square_final_over_peak(model: &str, end: f64) -> f64 {
     let side = 2.1875e-3;
-    let dx = side / 18.0;
-    let text = format!(
-        r#"
-dimension = 2
-[fluid]
-density = 1000.0
-viscosity = 0.3
-surface_tension = 0.05
-[particles]
-spacing = {dx:e}
-shape = {{ kind = "rectangle", center = [0.0, 0.0], size = [{side:e}, {side:e}] }}
-[surface_tension]
-model = "{model}"
-[time]
-end = {end:e}
-"#
-    );
-    let case = case::parse(&text).unwrap().validate::<2>("square").unwrap();
+    let case = common::droplet_case(model, side / 18.0, &common::square(side), end);
     let (mut peak, mut last) = (0.0f64, 0.0);
     run(&case, &quiet(&format!("square-{model}")), |sim, _| {
         last = sim.particles.kinetic_energy();
