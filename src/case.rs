@@ -226,8 +226,8 @@ pub struct NumericsSpec {
     pub max_speed: Option<f64>,
     #[serde(default = "default_sort_every")]
     pub sort_every: usize,
-    /// Free-surface particles carry the part of the surface-tension jump outside them (instead of
-    /// p = 0); default on.
+    /// Take the surface pressure of the surface-tension force out of the pressure solve
+    /// (`projection::surface_pressure`); off: `p = 0` on the free surface. Default on.
     #[serde(default = "yes")]
     pub surface_pressure: bool,
 }

@@ -6,6 +6,7 @@ use crate::neighbors::{CellGrid, Domain, NeighborList};
 use crate::particles::Particles;
 use crate::projection::{
     MultigridCache, PoissonMatrix, Preconditioner, SolveInfo, detect_free_surface, solve,
+    surface_pressure,
 };
 use crate::shifting::{ShiftingParams, shift_vectors};
 use crate::sph;
@@ -55,8 +56,8 @@ pub struct SolverParams<const D: usize> {
     pub max_speed: f64,
     /// Reorder particles by cell every this many steps (0: never).
     pub sort_every: usize,
-    /// Hold free-surface particles at the part of the surface-tension jump outside them instead
-    /// of at zero.
+    /// Split the pressure into the surface pressure of the surface-tension force and a part
+    /// that is zero on the free surface (see [`surface_pressure`]); without it, `p = 0` there.
     pub surface_pressure: bool,
 }
 
@@ -204,7 +205,7 @@ impl<const D: usize> Simulation<D> {
             })
             .collect();
 
-        // Pressure Poisson equation at r*, p = 0 on the free surface.
+        // Pressure Poisson equation at r*.
         let mut nl_star = std::mem::take(&mut self.workspace.nl_star);
         nl_star.rebuild(&r_star, &self.kernel, &self.domain);
         let free_surface = match self.params.free_surface_threshold {
@@ -213,23 +214,23 @@ impl<const D: usize> Simulation<D> {
             }
             None => vec![false; self.particles.len()],
         };
-        let div_v = sph::divergence(&nl_star, &v_star, volume);
-        // A free-surface particle sits about half a spacing inside the interface; the part of the
-        // surface-tension jump that lies outside it, half its own share `rho |a_st . n| dx`, is its
-        // pressure. With p = 0 there instead, the Laplace jump comes out high by about dx / R.
-        let boundary: Option<Vec<f64>> = self.params.surface_pressure.then(|| {
-            (0..self.particles.len())
-                .map(|i| -0.5 * rho * self.params.spacing * force.accel[i].dot(&force.normal[i]))
-                .collect()
-        });
-        let matrix = PoissonMatrix::assemble_with_boundary(
-            &nl_star,
-            &free_surface,
-            boundary.as_deref(),
-            mass,
-            rho,
-            eps2,
-        );
+        // The pressure is split as p = p_s + q: the surface pressure p_s, known from the force,
+        // and q, solved with q = 0 on the free surface (see `projection::surface_pressure`).
+        let p_surface = if self.params.surface_pressure && free_surface.contains(&true) {
+            surface_pressure(&force.jump)
+        } else {
+            None
+        };
+        let div_v = match &p_surface {
+            Some(p_s) => {
+                let g = sph::pressure_gradient(&nl_star, p_s, mass, rho);
+                let v: Vec<Vector<D>> = v_star.iter().zip(&g).map(|(v, g)| v - g * dt).collect();
+                sph::divergence(&nl_star, &v, volume)
+            }
+            None => sph::divergence(&nl_star, &v_star, volume),
+        };
+        let p_s = p_surface.unwrap_or_else(|| vec![0.0; self.particles.len()]);
+        let matrix = PoissonMatrix::assemble(&nl_star, &free_surface, mass, rho, eps2);
         let rhs: Vec<f64> = matrix
             .particle_of
             .iter()
@@ -243,7 +244,7 @@ impl<const D: usize> Simulation<D> {
             .iter()
             .map(|&i| {
                 let i = i as usize;
-                self.particles.pressure[i] + dt * self.particles.pressure_rate[i]
+                self.particles.pressure[i] + dt * self.particles.pressure_rate[i] - p_s[i]
             })
             .collect();
         let poisson = solve(
@@ -264,14 +265,9 @@ impl<const D: usize> Simulation<D> {
             let p_min = p_unknown.iter().cloned().fold(f64::INFINITY, f64::min);
             p_unknown.iter_mut().for_each(|p| *p -= p_min);
         }
-        let mut pressure = match &boundary {
-            Some(b) => (0..self.particles.len())
-                .map(|i| if free_surface[i] { b[i] } else { 0.0 })
-                .collect(),
-            None => vec![0.0; self.particles.len()],
-        };
+        let mut pressure = p_s;
         for (k, &i) in matrix.particle_of.iter().enumerate() {
-            pressure[i as usize] = p_unknown[k];
+            pressure[i as usize] += p_unknown[k];
         }
 
         // Corrector: v = v* - dt grad p / rho, r = r^n + dt (v^n + v) / 2.

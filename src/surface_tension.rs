@@ -16,6 +16,9 @@ pub struct SurfaceForce<const D: usize> {
     pub curvature: Vec<f64>,
     /// Unit outward interface normal used (zero where none).
     pub normal: Vec<Vector<D>>,
+    /// The pressure jump `chi sigma kappa_i` whose share the force applies at each particle (zero
+    /// outside the band): with `|grad C_sph|` the acceleration is `jump |grad C_sph| / rho`.
+    pub jump: Vec<f64>,
 }
 
 /// A surface-tension model: acceleration of every particle from the current positions.
@@ -50,6 +53,7 @@ impl<const D: usize> SurfaceTension<D> for NoSurfaceTension {
             accel: vec![Vector::<D>::zeros(); n],
             curvature: vec![0.0; n],
             normal: vec![Vector::<D>::zeros(); n],
+            jump: vec![0.0; n],
         })
     }
     fn sigma(&self) -> f64 {
@@ -179,15 +183,23 @@ impl<const D: usize> SurfaceTension<D> for RbfCsf {
         };
         self.last_chi = chi;
         self.last_data_points = rec.data_points.len();
-        let accel = (0..particles.len())
+        let jump: Vec<f64> = (0..particles.len())
             .map(|i| {
-                rec.normal[i] * (-self.sigma * rec.kappa[i] * chi * weights[i] / particles.rho0)
+                if weights[i] > 0.0 {
+                    self.sigma * rec.kappa[i] * chi
+                } else {
+                    0.0
+                }
             })
+            .collect();
+        let accel = (0..particles.len())
+            .map(|i| rec.normal[i] * (-jump[i] * weights[i] / particles.rho0))
             .collect();
         Ok(SurfaceForce {
             accel,
             curvature: rec.kappa,
             normal: rec.normal,
+            jump,
         })
     }
     fn sigma(&self) -> f64 {
@@ -230,7 +242,7 @@ impl<const D: usize> SurfaceTension<D> for MorrisCsf {
             .collect();
         let in_band: Vec<bool> = grads
             .iter()
-            .map(|g| g.norm() * h > interface::DEFAULT_BAND_THRESHOLD)
+            .map(|g| g.norm() * h > interface::MORRIS_NORMAL_THRESHOLD)
             .collect();
         let weights: Vec<f64> = grads
             .iter()
@@ -256,8 +268,17 @@ impl<const D: usize> SurfaceTension<D> for MorrisCsf {
                 }
             })
             .collect();
+        let jump: Vec<f64> = (0..particles.len())
+            .map(|i| {
+                if weights[i] > 0.0 {
+                    self.sigma * kappa[i] * chi
+                } else {
+                    0.0
+                }
+            })
+            .collect();
         let accel = (0..particles.len())
-            .map(|i| normal[i] * (-self.sigma * kappa[i] * chi * weights[i] / particles.rho0))
+            .map(|i| normal[i] * (-jump[i] * weights[i] / particles.rho0))
             .collect();
         let curvature = kappa
             .iter()
@@ -268,6 +289,7 @@ impl<const D: usize> SurfaceTension<D> for MorrisCsf {
             accel,
             curvature,
             normal,
+            jump,
         })
     }
     fn sigma(&self) -> f64 {

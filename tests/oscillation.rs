@@ -28,9 +28,9 @@ fn period_error(label: &str, spec: &OscillationSpec) -> f64 {
 
 /// The paper's own case (Section V-B: sigma = 0.05, mu = 0.1, U0 = 0.6) at R/dx = 10, 2.25
 /// periods; the period is a damped-sine fit to the upper-right quadrant's centre of mass, against
-/// the linear-theory period. Measured 0.9% (1.0% with particle shifting off: the result does
-/// not hang on one setting). The deformation reaches 0.4 R, so this checks the paper's run,
-/// not linear theory at small amplitude; that is the next test, which fails.
+/// the linear-theory period. Measured 2.3% (0.9% before the surface pressure was taken out of
+/// the pressure solve). The deformation reaches 0.4 R, so this checks the paper's run, not linear
+/// theory at small amplitude; that is the next test, which fails.
 #[test]
 fn rbf_oscillation_period_of_the_paper_case_at_r_over_dx_10_is_within_5_percent() {
     let mut spec = OscillationSpec::linear("rbf", 0.05, 10.0, 2.25);
@@ -42,14 +42,12 @@ fn rbf_oscillation_period_of_the_paper_case_at_r_over_dx_10_is_within_5_percent(
 }
 
 /// Target (not met, hence ignored): a small-amplitude run of the linear study, R/dx = 10,
-/// sigma = 0.2, mu = 0.02 (gamma/omega = 0.03), U0 = 0.1 (amplitude 4% of R), within 5%.
-/// Measured 28.9%. This test passed before at 1.4-3.2%, but by chance: the run is so sensitive
-/// to round-off that the last bits of CG's parallel sums, which changed from run to run, moved
-/// it between 1.4% and 8.0% on the same code. With the sums in a fixed order the run is
-/// reproducible, and it gives 28.9%. The same drop given no velocity at all reaches a kinetic
-/// energy of the forced run's within 0.01 s (see `drop_at_rest_keeps_its_shape_at_low_viscosity`):
-/// the spurious currents are as large as the signal. With more viscosity the signal is clean,
-/// and the period is long by 5.5% (mu = 0.05) and 4.7% (mu = 0.09, gamma/omega = 0.15).
+/// sigma = 0.2, mu = 0.02 (gamma/omega = 0.03), U0 = 0.1 (amplitude 5% of R), within 5%.
+/// Measured 6.3% (fitted damping 24 1/s against 4 nu / R^2 = 3.5: the spurious currents still
+/// disturb it). It was 28.9% before the surface pressure was taken out of the pressure solve,
+/// when the same drop given no velocity at all reached the forced run's kinetic energy within
+/// 0.01 s (see `drop_at_rest_keeps_its_shape_at_low_viscosity`). Before the CG sums were put in a
+/// fixed order, round-off moved this run between 1.4% and 8.0% on the same code.
 #[test]
 #[ignore]
 fn rbf_small_amplitude_period_at_low_viscosity_is_within_5_percent() {
@@ -59,13 +57,14 @@ fn rbf_small_amplitude_period_at_low_viscosity_is_within_5_percent() {
 }
 
 /// Target (not met, hence ignored): the oscillation runs' drop, given no initial velocity, keeps
-/// its shape: mode-2 deformation `mean(x^2 - y^2) / R^2` below 0.005 over the run. Measured: it
-/// stays below 1e-4 for about 0.03 s, then grows into a mode-2 oscillation of its own, 0.0134 at
-/// R/dx = 10 (0.0098 at R/dx = 20, measured before the CG sums were put in a fixed order),
-/// mu = 0.02, sigma = 0.2. Its kinetic energy is already 1.3e-5 J/m at 0.01 s (the forced run's
-/// is 1.6e-5), max speed 0.05 m/s: the spurious currents of the initial lattice's relaxation,
-/// which this viscosity does not damp. It is the noise floor of the period study (signal about
-/// 0.03-0.06 R).
+/// its shape: mode-2 deformation `mean(x^2 - y^2) / R^2` below 0.005 over the run. Measured at
+/// R/dx = 10, mu = 0.02, sigma = 0.2: 0.0092 (0.0134 before the surface pressure was taken out of
+/// the pressure solve). Its kinetic energy is 2e-6 to 1e-5 J/m over the first 0.1 s (before:
+/// 5e-6 to 3e-5; the forced run's signal is about 1.6e-5): spurious currents that this viscosity
+/// does not damp, which feed a mode-2 oscillation of their own. Zeroing the velocity for the
+/// first 0.03 s did not help (measured before the change): one step after release the energy was
+/// back at 1.4e-5, so the currents are driven by the force balance, not left over from the
+/// lattice's relaxation.
 #[test]
 #[ignore]
 fn drop_at_rest_keeps_its_shape_at_low_viscosity() {

@@ -34,8 +34,8 @@ fn laplace(model: &str, radius_over_dx: f64) -> (f64, f64) {
     (samples.iter().sum::<f64>() / samples.len() as f64, analytic)
 }
 
-/// The low-resolution check, R/dx = 10: within 5% (measured 4.1%; 7.1% with p = 0 on the
-/// free surface, before the surface particles carried their share of the jump).
+/// The low-resolution check, R/dx = 10: within 5% (measured 2.8%; 4.1% before the
+/// surface pressure was taken out of the pressure solve, `projection::surface_pressure`).
 #[test]
 fn rbf_laplace_jump_at_r_over_dx_10_is_within_5_percent() {
     let (p, expect) = laplace("rbf", 10.0);
@@ -49,7 +49,8 @@ fn rbf_laplace_jump_at_r_over_dx_10_is_within_5_percent() {
     assert!(err < 0.05, "rbf jump {p} vs {expect}");
 }
 
-/// The validation target at the paper's resolution, R/dx = 20: within 2% (measured 1.9%).
+/// The validation target at the paper's resolution, R/dx = 20: within 2% (measured 1.32%; 1.94%
+/// before the surface pressure was taken out of the pressure solve).
 #[test]
 fn rbf_laplace_jump_at_r_over_dx_20_is_within_2_percent() {
     let (p, expect) = laplace("rbf", 20.0);
@@ -75,17 +76,14 @@ fn square_final_over_peak(model: &str, end: f64) -> f64 {
     last / peak
 }
 
-/// Target (not met, hence ignored): the square droplet's kinetic energy decays below 1e-3 of its
-/// peak. Measured at t = 20 ms (almost three viscous-capillary times `mu R / sigma`): rbf 1.1e-3
-/// (it falls to 1.2e-3 by 8 ms and then wanders between 1.1e-3 and 2.5e-3 out to 40 ms: the floor
-/// of the spurious currents), Morris 2.5e-3 (4.4e-4 at 7 ms; its floor wanders too).
+/// The target: the square droplet's kinetic energy decays below 1e-3 of its peak.
+/// Measured at t = 20 ms (almost three viscous-capillary times `mu R / sigma`): rbf 9.46e-4, on a
+/// floor that holds at 9.1e-4 to 9.4e-4 from 18 ms to 40 ms. Before the surface pressure was
+/// taken out of the pressure solve it was 1.08e-3, wandering between 1.1e-3 and 2.7e-3 over the
+/// same span. (Morris, not asserted here, gives 2.8e-5: `meniscus validate square` compares them.)
 #[test]
-#[ignore]
 fn square_droplet_kinetic_energy_decays_below_1e_3_of_its_peak() {
     let rbf = square_final_over_peak("rbf", 0.02);
-    let morris = square_final_over_peak("morris", 0.02);
-    eprintln!(
-        "square droplet, R/dx = 10, t = 20 ms: final / peak kinetic energy rbf {rbf:.3e}, morris {morris:.3e}"
-    );
+    eprintln!("square droplet, R/dx = 10, t = 20 ms: final / peak kinetic energy rbf {rbf:.3e}");
     assert!(rbf < 1e-3, "rbf {rbf:.3e}");
 }

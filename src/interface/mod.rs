@@ -118,12 +118,24 @@ pub enum SmoothingRule {
 pub const DEFAULT_ETA: f64 = 1.0 - 1.0e-7;
 
 /// Default band threshold, in units of `1/h`: a particle is in the band when
-/// `|grad C_sph| h > DEFAULT_BAND_THRESHOLD`. On a lattice drop (quintic kernel, `h = dx`)
-/// `|grad C_sph| h` is up to 0.53 on the outer particle row and up to 0.18 on the next; a
-/// uniform jitter of `+-0.1 dx` raises it to 0.14-0.17 deep inside the drop, where a lower
-/// threshold would admit interior particles far from any interface. 0.25 (about half the surface
-/// peak) keeps the outer row or two, which carry most of the CSF weight `|grad C_sph|`.
-pub const DEFAULT_BAND_THRESHOLD: f64 = 0.25;
+/// `|grad C_sph| h > DEFAULT_BAND_THRESHOLD` and it lies within [`DEFAULT_BAND_DEPTH`] of the
+/// reconstructed interface. On a lattice drop (quintic kernel, `h = dx`) `|grad C_sph| h` is up to
+/// 0.53 on the outer particle row, up to 0.18 on the next and below 0.02 on the third; a uniform
+/// jitter of `+-0.1 dx` raises it to 0.14-0.17 deep inside the drop, which the depth limit keeps
+/// out. The band must hold the second row: the symmetric pressure gradient pushes every particle
+/// whose kernel the surface cuts outward by `2 p grad C_sph / rho`, and the surface pressure of
+/// the projection (see `solver`) balances that push against the force only where the force acts.
+/// Measured with the first row alone (threshold 0.25): a drop at rest at mu = 0.02, sigma = 0.2,
+/// R/dx = 10 blows up within 0.05 s.
+pub const DEFAULT_BAND_THRESHOLD: f64 = 0.05;
+
+/// Default band depth, in units of `h`: band particles lie at most this far from the
+/// `C_rbf = C_I` level set (the Newton projection's length), two particle rows and a half.
+pub const DEFAULT_BAND_DEPTH: f64 = 2.5;
+
+/// The threshold on `|grad C_sph| h` above which the SPH colour gradient gives a valid normal
+/// for the Morris model: the outer row or two, which carry most of the CSF weight.
+pub const MORRIS_NORMAL_THRESHOLD: f64 = 0.25;
 
 /// Default degree of the polynomial tail (see [`CubicRbf::fit_poly`]).
 pub const DEFAULT_POLY_DEGREE: usize = 2;
@@ -146,6 +158,8 @@ pub struct ReconstructionParams {
     pub eval_at: EvalAt,
     /// Band threshold on `|grad C_sph| h` (dimensionless, units of `1/h` on the gradient).
     pub band_threshold: f64,
+    /// Largest distance of a band particle from the reconstructed interface, in units of `h`.
+    pub band_depth: f64,
     /// Degree of the RBF's polynomial tail: 1 (the paper) or 2 (see [`CubicRbf::fit_poly`]).
     pub poly_degree: usize,
 }
@@ -163,6 +177,7 @@ impl ReconstructionParams {
             solver: SolverKind::default(),
             eval_at: EvalAt::default(),
             band_threshold: DEFAULT_BAND_THRESHOLD,
+            band_depth: DEFAULT_BAND_DEPTH,
             poly_degree: DEFAULT_POLY_DEGREE,
         }
     }
@@ -292,6 +307,12 @@ pub fn reconstruct<const D: usize>(
         p.band_threshold >= 0.0,
         ">= 0 (units of 1/h)",
     )?;
+    check(
+        "band_depth",
+        p.band_depth,
+        p.band_depth > 0.0,
+        "> 0 (units of h)",
+    )?;
     if positions.len() < D + 2 {
         return Err(InterfaceError::TooFewParticles {
             got: positions.len(),
@@ -307,33 +328,44 @@ pub fn reconstruct<const D: usize>(
         .par_iter()
         .map(|x| sampler.value_and_gradient(x))
         .unzip();
-    let in_band: Vec<bool> = grad_c_sph
+    let candidate: Vec<bool> = grad_c_sph
         .iter()
         .map(|g| g.norm() * p.h > p.band_threshold)
         .collect();
-    if !in_band.iter().any(|&b| b) {
+    if !candidate.iter().any(|&b| b) {
         return Err(InterfaceError::NoInterface);
     }
     let dp = data_points::place(&sampler, positions, p.spacing, p.placement)?;
     let (fit, rho) = fit_data(&dp.points, &dp.values, p)?;
-    let results: Vec<(Vector<D>, Vector<D>, f64, f64)> = positions
+    let max_depth = p.band_depth * p.h;
+    let results: Vec<(Vector<D>, Vector<D>, f64, f64, bool)> = positions
         .par_iter()
-        .zip(&in_band)
+        .zip(&candidate)
         .map(|(x, &band)| {
+            let outside = (*x, Vector::zeros(), 0.0, f64::NAN, false);
             if !band {
-                return (*x, Vector::zeros(), 0.0, f64::NAN);
+                return outside;
             }
             let c_here = fit.value(x);
-            let site = match p.eval_at {
-                EvalAt::Particle => Some(*x),
-                EvalAt::Interface => project_to_level(|y| fit.eval(y), x, C_INTERFACE, 8, p.h),
+            let Some(foot) = project_to_level(|y| fit.eval(y), x, C_INTERFACE, 8, p.h)
+                .filter(|s| (s - x).norm() <= max_depth)
+            else {
+                return (*x, Vector::zeros(), 0.0, c_here, false);
             };
-            match site.and_then(|s| normal_and_curvature(&fit.eval(&s)).map(|nk| (s, nk))) {
-                Some((s, (n, k))) => (s, n, k, c_here),
-                None => (*x, Vector::zeros(), 0.0, c_here),
+            let site = match p.eval_at {
+                EvalAt::Particle => *x,
+                EvalAt::Interface => foot,
+            };
+            match normal_and_curvature(&fit.eval(&site)) {
+                Some((n, k)) => (site, n, k, c_here, true),
+                None => (*x, Vector::zeros(), 0.0, c_here, true),
             }
         })
         .collect();
+    let in_band: Vec<bool> = results.iter().map(|r| r.4).collect();
+    if !in_band.iter().any(|&b| b) {
+        return Err(InterfaceError::NoInterface);
+    }
     Ok(Reconstruction {
         data_points: dp.points,
         data_values: dp.values,
@@ -412,7 +444,7 @@ pub fn fit_data<const D: usize>(
 /// Morris (2000) CSF curvature `kappa = -div n_hat`, `n_hat = grad C / |grad C|` from the SPH colour
 /// gradient (nominal volume `spacing^D`), for comparison with the RBF curvature.
 ///
-/// Only neighbours with a valid normal (`|grad C| h > DEFAULT_BAND_THRESHOLD`) enter, and the
+/// Only neighbours with a valid normal (`|grad C| h > MORRIS_NORMAL_THRESHOLD`) enter, and the
 /// divergence is normalised by their Shepard sum `sum_j V W_ij` as Morris does to make up for the
 /// missing neighbours. The result is a total curvature (`1/R` on a circle), zero where the
 /// particle's own normal is not valid.
@@ -432,7 +464,7 @@ pub fn morris_curvature<const D: usize>(
         .map(|x| {
             let (_, g) = sampler.value_and_gradient(x);
             let gn = g.norm();
-            (gn * h > DEFAULT_BAND_THRESHOLD).then(|| g / gn)
+            (gn * h > MORRIS_NORMAL_THRESHOLD).then(|| g / gn)
         })
         .collect();
     let grid = crate::neighbors::CellGrid::new(positions, kernel.support());

@@ -309,11 +309,15 @@ fn test_shapes() -> Vec<(String, Vec<Vector<2>>)> {
 }
 
 /// RMS curvature difference (relative to the mean |kappa| of `reference`) and largest normal
-/// difference between two reconstructions, over the band particles of `reference`.
-fn agreement(reference: &Reconstruction<2>, other: &Reconstruction<2>) -> (f64, f64) {
+/// difference between two reconstructions, over the particles in both bands, and the fraction of
+/// `reference`'s band particles that are not in `other`'s band (the band's depth limit is a
+/// distance to each fit's own interface, so a particle right at the limit may fall either way).
+fn agreement(reference: &Reconstruction<2>, other: &Reconstruction<2>) -> (f64, f64, f64) {
     let band: Vec<usize> = (0..reference.kappa.len())
-        .filter(|&i| reference.in_band[i])
+        .filter(|&i| reference.in_band[i] && other.in_band[i])
         .collect();
+    let in_ref = reference.in_band.iter().filter(|&&b| b).count();
+    let missing = (in_ref - band.len()) as f64 / in_ref as f64;
     let kref = band.iter().map(|&i| reference.kappa[i].abs()).sum::<f64>() / band.len() as f64;
     let dk = (band
         .iter()
@@ -326,7 +330,7 @@ fn agreement(reference: &Reconstruction<2>, other: &Reconstruction<2>) -> (f64, 
         .iter()
         .map(|&i| (reference.normal[i] - other.normal[i]).norm())
         .fold(0.0f64, f64::max);
-    (dk, dn)
+    (dk, dn, missing)
 }
 
 /// Both linear-cost solvers against the Global RBF fit (`rho = 1e7`, quadratic tail, same data
@@ -341,13 +345,17 @@ fn linear_cost_solvers_agree_with_global() {
             ("adaptive", SolverKind::default()),
             ("local", SolverKind::default_local()),
         ] {
-            let (dk, dn) = agreement(&g, &rec(&p, solver));
+            let (dk, dn, missing) = agreement(&g, &rec(&p, solver));
             eprintln!(
-                "{name}: {label} vs global: kappa rms diff {:.3}% of mean |kappa|, max normal diff {:.4}",
+                "{name}: {label} vs global: kappa rms diff {:.3}% of mean |kappa|, max normal diff {:.4}, band particles not shared {:.2}%",
                 100.0 * dk,
-                dn
+                dn,
+                100.0 * missing
             );
-            assert!(dk < 0.01 && dn < 0.01, "{name} {label}: {dk} {dn}");
+            assert!(
+                dk < 0.01 && dn < 0.01 && missing < 0.01,
+                "{name} {label}: {dk} {dn} {missing}"
+            );
         }
     }
 }
