@@ -135,6 +135,30 @@ pub struct Series {
     pub markers: bool,
 }
 
+/// A tick label: three significant digits, trailing zeros dropped (`90`, `0.05`, `1.25e-5`), so
+/// that the many ticks of a logarithmic axis do not run into each other.
+fn compact(v: f64) -> String {
+    let trim = |s: String| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    if v == 0.0 {
+        return "0".into();
+    }
+    let mag = v.abs().log10().floor();
+    if (-2.0..4.0).contains(&mag) {
+        return trim(format!("{v:.*}", (2.0 - mag).max(0.0) as usize));
+    }
+    let s = format!("{v:.2e}");
+    match s.split_once('e') {
+        Some((m, e)) => format!("{}e{e}", trim(m.to_string())),
+        None => s,
+    }
+}
+
 /// A line plot of several series; `log_x`/`log_y` select logarithmic axes.
 pub fn lines(
     path: &Path,
@@ -190,8 +214,10 @@ pub fn lines(
                 .configure_mesh()
                 .x_desc(x_label)
                 .y_desc(y_label)
-                .x_label_formatter(&|v| format!("{v:.3e}"))
-                .y_label_formatter(&|v| format!("{v:.3e}"))
+                .x_labels(10)
+                .y_labels(10)
+                .x_label_formatter(&|v| compact(*v))
+                .y_label_formatter(&|v| compact(*v))
                 .draw()
                 .map_err(e)?;
             for (k, s) in series.iter().enumerate() {
@@ -240,4 +266,21 @@ pub fn lines(
         ),
     }
     root.present().map_err(e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::compact;
+
+    #[test]
+    fn tick_labels_are_short() {
+        let labels: Vec<String> = [90.0, 1600.0, 0.05, 0.125, -2.5, 0.0, 1.25e-5, 3.0e5]
+            .iter()
+            .map(|&v| compact(v))
+            .collect();
+        assert_eq!(
+            labels,
+            ["90", "1600", "0.05", "0.125", "-2.5", "0", "1.25e-5", "3e5"]
+        );
+    }
 }
