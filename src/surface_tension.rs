@@ -232,17 +232,19 @@ impl<const D: usize> SurfaceTension<D> for MorrisCsf {
         particles: &Particles<D>,
         _nl: &NeighborList<D>,
     ) -> Result<SurfaceForce<D>, String> {
-        let h = self.kernel.h();
-        let kappa = interface::morris_curvature(&particles.pos, &self.kernel, self.spacing);
+        let curvature = interface::morris_curvature_in(
+            &particles.pos,
+            &self.kernel,
+            self.spacing,
+            interface::DEFAULT_BAND_THRESHOLD,
+        );
+        let in_band: Vec<bool> = curvature.iter().map(|k| k.is_some()).collect();
+        let kappa: Vec<f64> = curvature.iter().map(|k| k.unwrap_or(0.0)).collect();
         let sampler = ColorSampler::new(&particles.pos, self.kernel, self.spacing);
         let grads: Vec<Vector<D>> = particles
             .pos
             .par_iter()
             .map(|x| sampler.value_and_gradient(x).1)
-            .collect();
-        let in_band: Vec<bool> = grads
-            .iter()
-            .map(|g| g.norm() * h > interface::MORRIS_NORMAL_THRESHOLD)
             .collect();
         let weights: Vec<f64> = grads
             .iter()

@@ -413,6 +413,9 @@ pub const OSC_R0: f64 = 5.0e-3 / 3.0;
 pub const OSC_VISCOSITY: f64 = 0.02;
 /// The surface-tension coefficients of the period study, N/m (a factor 16).
 pub const OSC_SIGMAS: [f64; 5] = [0.0125, 0.025, 0.05, 0.1, 0.2];
+/// A damped-sine fit whose RMS residual exceeds this fraction of its amplitude gives no period
+/// (the rbf runs fit to 6-29%; Morris runs swamped by spurious currents to 287% and more).
+pub const MAX_FIT_RESIDUAL: f64 = 0.5;
 /// A run whose mode-2 deformation exceeds this fraction of `R` has left linear theory (the drop
 /// broke up or the surface row scattered); its period is not reported.
 pub const MAX_LINEAR_AMPLITUDE: f64 = 0.3;
@@ -811,11 +814,14 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             let spec = OscillationSpec::linear(model, sigma, ratio, periods);
             let tr = run_oscillation(&spec, &dir)?;
             let lost = tr.amplitude() > MAX_LINEAR_AMPLITUDE;
-            let fit = if tr.error.is_none() && !lost {
+            let raw_fit = if tr.error.is_none() && !lost {
                 tr.period_fit()
             } else {
                 None
             };
+            let duration = tr.time.last().copied().unwrap_or(0.0);
+            let fit =
+                raw_fit.filter(|f| f.relative_residual <= MAX_FIT_RESIDUAL && f.period < duration);
             let analytic = damped_period(sigma, spec.viscosity, rho, r);
             let simulated = fit.map(|f| f.period).unwrap_or(f64::NAN);
             let row = Row {
@@ -833,7 +839,14 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
                     "lost the mode: deformation {:.2} R, not a linear oscillation",
                     tr.amplitude()
                 ),
-                (None, None) => "fewer than 3 zero crossings".into(),
+                (None, None) => match raw_fit {
+                    Some(f) => format!(
+                        "no period: the damped sine fits badly (period {:.3e} s over a {duration:.3e} s run, residual {:.0}% of A)",
+                        f.period,
+                        100.0 * f.relative_residual
+                    ),
+                    None => "fewer than 3 zero crossings".into(),
+                },
                 (None, Some(f)) => format!("fit residual {:.0}% of A", 100.0 * f.relative_residual),
             };
             eprintln!(

@@ -453,25 +453,47 @@ pub fn morris_curvature<const D: usize>(
     kernel: &AnyKernel,
     spacing: f64,
 ) -> Vec<f64> {
+    morris_curvature_in(positions, kernel, spacing, MORRIS_NORMAL_THRESHOLD)
+        .into_iter()
+        .map(|k| k.unwrap_or(0.0))
+        .collect()
+}
+
+/// [`morris_curvature`] at every particle whose own `|grad C| h` exceeds `own_threshold` and
+/// that has a neighbour with a valid normal (`None` elsewhere): the divergence runs over those
+/// neighbours, and the particle's own normal is its colour gradient's direction. With
+/// `own_threshold` below [`MORRIS_NORMAL_THRESHOLD`] this reaches the second particle row,
+/// which the band of the surface pressure needs (see [`DEFAULT_BAND_THRESHOLD`]), and no further:
+/// a particle deep inside has no neighbour with a valid normal.
+pub fn morris_curvature_in<const D: usize>(
+    positions: &[Vector<D>],
+    kernel: &AnyKernel,
+    spacing: f64,
+    own_threshold: f64,
+) -> Vec<Option<f64>> {
     if positions.is_empty() {
         return Vec::new();
     }
     let sampler = ColorSampler::new(positions, *kernel, spacing);
     let volume = spacing.powi(D as i32);
     let h = kernel.h();
-    let normals: Vec<Option<Vector<D>>> = positions
+    let grads: Vec<Vector<D>> = positions
         .par_iter()
-        .map(|x| {
-            let (_, g) = sampler.value_and_gradient(x);
-            let gn = g.norm();
-            (gn * h > MORRIS_NORMAL_THRESHOLD).then(|| g / gn)
-        })
+        .map(|x| sampler.value_and_gradient(x).1)
+        .collect();
+    let direction = |g: &Vector<D>, threshold: f64| {
+        let gn = g.norm();
+        (gn * h > threshold).then(|| g / gn)
+    };
+    let normals: Vec<Option<Vector<D>>> = grads
+        .iter()
+        .map(|g| direction(g, MORRIS_NORMAL_THRESHOLD))
         .collect();
     let grid = crate::neighbors::CellGrid::new(positions, kernel.support());
-    (0..positions.len())
+    let own: Vec<Option<f64>> = (0..positions.len())
         .into_par_iter()
         .map(|i| {
-            let Some(ni) = normals[i] else { return 0.0 };
+            let ni = normals[i]?;
             let mut div = 0.0;
             let mut shepard = 0.0;
             grid.for_each_near(positions, &positions[i], kernel.support(), |j, d, r| {
@@ -480,7 +502,26 @@ pub fn morris_curvature<const D: usize>(
                     shepard += volume * kernel.w(r);
                 }
             });
-            if shepard > 0.0 { -div / shepard } else { 0.0 }
+            (shepard > 0.0).then(|| -div / shepard)
+        })
+        .collect();
+    // Below the normal threshold the particle's own normal is noise: take the Shepard mean of
+    // its neighbours' curvatures instead.
+    (0..positions.len())
+        .into_par_iter()
+        .map(|i| {
+            if own[i].is_some() || normals[i].is_some() {
+                return own[i];
+            }
+            direction(&grads[i], own_threshold)?;
+            let (mut sum, mut shepard) = (0.0, 0.0);
+            grid.for_each_near(positions, &positions[i], kernel.support(), |j, _, r| {
+                if let Some(k) = own[j] {
+                    sum += kernel.w(r) * k;
+                    shepard += kernel.w(r);
+                }
+            });
+            (shepard > 0.0).then(|| sum / shepard)
         })
         .collect()
 }
