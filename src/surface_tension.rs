@@ -208,8 +208,9 @@ impl<const D: usize> SurfaceTension<D> for RbfCsf {
 }
 
 /// The baseline (Morris 2000): CSF with the SPH colour gradient and `kappa = -div n_hat` over
-/// neighbours with a valid normal; the same band and the same `chi` rule as [`RbfCsf`], with the
-/// interface length from the `C_sph = C_I` contour.
+/// neighbours with a valid normal; the same band threshold and `chi` rule as [`RbfCsf`], with
+/// "near the interface" meaning a neighbour with a valid normal (there is no reconstruction to
+/// measure a depth from), and the interface length from the `C_sph = C_I` contour.
 pub struct MorrisCsf {
     /// `sigma`, N/m.
     pub sigma: f64,
