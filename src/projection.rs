@@ -67,13 +67,6 @@ pub fn surface_pressure(jump: &[f64]) -> Option<Vec<f64>> {
 /// cores at 10k particles.
 const ROW_BLOCK: usize = 1024;
 
-/// A block of consecutive rows of `A` as assembled, and the boundary parts of their
-/// right-hand sides.
-struct AssembledBlock {
-    rows: Csr,
-    known: Vec<f64>,
-}
-
 /// `A = -lap` restricted to the particles that are not on the free surface, in CSR form.
 #[derive(Clone, Debug)]
 pub struct PoissonMatrix {
@@ -85,9 +78,6 @@ pub struct PoissonMatrix {
     pub a: Csr,
     /// True when no particle is on the free surface (pressure defined up to a constant).
     pub singular: bool,
-    /// `sum_j a_ij p_j` over the free-surface neighbours `j` of each unknown, for the boundary
-    /// pressures given to [`PoissonMatrix::assemble_with_boundary`] (zero for `p = 0`).
-    pub boundary_rhs: Vec<f64>,
 }
 
 impl PoissonMatrix {
@@ -95,19 +85,6 @@ impl PoissonMatrix {
     pub fn assemble<const D: usize>(
         nl: &NeighborList<D>,
         free_surface: &[bool],
-        mass: f64,
-        rho: f64,
-        eps2: f64,
-    ) -> Self {
-        Self::assemble_with_boundary(nl, free_surface, None, mass, rho, eps2)
-    }
-
-    /// Assembles `A`, with the free-surface particles held at `boundary[i]` (zero when `None`);
-    /// their contribution to the unknowns' rows goes to [`PoissonMatrix::boundary_rhs`].
-    pub fn assemble_with_boundary<const D: usize>(
-        nl: &NeighborList<D>,
-        free_surface: &[bool],
-        boundary: Option<&[f64]>,
         mass: f64,
         rho: f64,
         eps2: f64,
@@ -123,49 +100,32 @@ impl PoissonMatrix {
         }
         // Rows are assembled in parallel blocks, each into its own CSR pieces, then joined: no
         // allocation per row (that was a tenth of a step at 40k particles).
-        let blocks: Vec<AssembledBlock> = particle_of
+        let blocks: Vec<Csr> = particle_of
             .par_chunks(ROW_BLOCK)
             .map(|rows| {
-                let mut blk = AssembledBlock {
-                    rows: Csr {
-                        diag: Vec::with_capacity(rows.len()),
-                        row_ptr: Vec::with_capacity(rows.len() + 1),
-                        col: Vec::with_capacity(32 * rows.len()),
-                        val: Vec::with_capacity(32 * rows.len()),
-                    },
-                    known: Vec::with_capacity(rows.len()),
+                let mut blk = Csr {
+                    diag: Vec::with_capacity(rows.len()),
+                    row_ptr: Vec::with_capacity(rows.len() + 1),
+                    col: Vec::with_capacity(32 * rows.len()),
+                    val: Vec::with_capacity(32 * rows.len()),
                 };
-                blk.rows.row_ptr.push(0);
+                blk.row_ptr.push(0);
                 for &i in rows {
                     let mut diag = 0.0;
-                    let mut known = 0.0;
                     for p in nl.of(i as usize) {
                         let a = laplacian_weight(p, mass, rho, eps2);
                         diag += a;
-                        match unknown_of[p.j()] {
-                            Some(u) => {
-                                blk.rows.col.push(u);
-                                blk.rows.val.push(-a);
-                            }
-                            None => {
-                                if let Some(b) = boundary {
-                                    known += a * b[p.j()];
-                                }
-                            }
+                        if let Some(u) = unknown_of[p.j()] {
+                            blk.col.push(u);
+                            blk.val.push(-a);
                         }
                     }
-                    blk.rows.diag.push(diag);
-                    blk.rows.row_ptr.push(blk.rows.col.len());
-                    blk.known.push(known);
+                    blk.diag.push(diag);
+                    blk.row_ptr.push(blk.col.len());
                 }
                 blk
             })
             .collect();
-        let boundary_rhs = blocks
-            .iter()
-            .flat_map(|b| b.known.iter().copied())
-            .collect();
-        let blocks: Vec<Csr> = blocks.into_iter().map(|b| b.rows).collect();
         let a = Csr::concat(&blocks);
         let singular = particle_of.len() == n && n > 0;
         Self {
@@ -173,7 +133,6 @@ impl PoissonMatrix {
             particle_of,
             a,
             singular,
-            boundary_rhs,
         }
     }
 

@@ -234,8 +234,7 @@ impl<const D: usize> Simulation<D> {
         let rhs: Vec<f64> = matrix
             .particle_of
             .iter()
-            .zip(&matrix.boundary_rhs)
-            .map(|(&i, known)| -div_v[i as usize] / dt + known)
+            .map(|&i| -div_v[i as usize] / dt)
             .collect();
         // The warm start is the last pressure carried forward at its last rate: 8.8 CG iterations
         // a step instead of 11.3 on the 40k-particle free drop.

@@ -91,6 +91,36 @@ fn chi_from_length(length: f64, weights: &[f64], volume: f64) -> f64 {
     }
 }
 
+/// The CSF force of both models from the curvature, unit outward normal and weight
+/// `|grad C_sph|` of every particle (zero outside the band): the jump `chi sigma kappa_i` and the
+/// acceleration `-jump_i |grad C_sph,i| n_i / rho`, inward on a convex drop.
+fn csf<const D: usize>(
+    sigma: f64,
+    chi: f64,
+    rho: f64,
+    curvature: Vec<f64>,
+    normal: Vec<Vector<D>>,
+    weights: &[f64],
+) -> SurfaceForce<D> {
+    let jump: Vec<f64> = curvature
+        .iter()
+        .zip(weights)
+        .map(|(k, &w)| if w > 0.0 { sigma * k * chi } else { 0.0 })
+        .collect();
+    let accel = normal
+        .iter()
+        .zip(&jump)
+        .zip(weights)
+        .map(|((n, j), w)| n * (-j * w / rho))
+        .collect();
+    SurfaceForce {
+        accel,
+        curvature,
+        normal,
+        jump,
+    }
+}
+
 /// The paper's model (Section IV-B): normal and curvature from the smoothing RBF fit `C_rbf`,
 /// delta function `chi |grad C_sph| / [C]` from the SPH colour, `[C] = 1`:
 /// `a_i = sigma kappa_i n_i chi |grad C_sph,i| / rho_i`, directed inward for a convex drop.
@@ -183,24 +213,14 @@ impl<const D: usize> SurfaceTension<D> for RbfCsf {
         };
         self.last_chi = chi;
         self.last_data_points = rec.data_points.len();
-        let jump: Vec<f64> = (0..particles.len())
-            .map(|i| {
-                if weights[i] > 0.0 {
-                    self.sigma * rec.kappa[i] * chi
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let accel = (0..particles.len())
-            .map(|i| rec.normal[i] * (-jump[i] * weights[i] / particles.rho0))
-            .collect();
-        Ok(SurfaceForce {
-            accel,
-            curvature: rec.kappa,
-            normal: rec.normal,
-            jump,
-        })
+        Ok(csf(
+            self.sigma,
+            chi,
+            particles.rho0,
+            rec.kappa,
+            rec.normal,
+            &weights,
+        ))
     }
     fn sigma(&self) -> f64 {
         self.sigma
@@ -233,20 +253,21 @@ impl<const D: usize> SurfaceTension<D> for MorrisCsf {
         particles: &Particles<D>,
         _nl: &NeighborList<D>,
     ) -> Result<SurfaceForce<D>, String> {
-        let curvature = interface::morris_curvature_in(
-            &particles.pos,
-            &self.kernel,
-            self.spacing,
-            interface::DEFAULT_BAND_THRESHOLD,
-        );
-        let in_band: Vec<bool> = curvature.iter().map(|k| k.is_some()).collect();
-        let kappa: Vec<f64> = curvature.iter().map(|k| k.unwrap_or(0.0)).collect();
         let sampler = ColorSampler::new(&particles.pos, self.kernel, self.spacing);
         let grads: Vec<Vector<D>> = particles
             .pos
             .par_iter()
             .map(|x| sampler.value_and_gradient(x).1)
             .collect();
+        let curvature = interface::morris_curvature_in(
+            &particles.pos,
+            &grads,
+            &self.kernel,
+            self.spacing,
+            interface::DEFAULT_BAND_THRESHOLD,
+        );
+        let in_band: Vec<bool> = curvature.iter().map(|k| k.is_some()).collect();
+        let kappa: Vec<f64> = curvature.iter().map(|k| k.unwrap_or(0.0)).collect();
         let weights: Vec<f64> = grads
             .iter()
             .zip(&in_band)
@@ -271,29 +292,14 @@ impl<const D: usize> SurfaceTension<D> for MorrisCsf {
                 }
             })
             .collect();
-        let jump: Vec<f64> = (0..particles.len())
-            .map(|i| {
-                if weights[i] > 0.0 {
-                    self.sigma * kappa[i] * chi
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let accel = (0..particles.len())
-            .map(|i| normal[i] * (-jump[i] * weights[i] / particles.rho0))
-            .collect();
-        let curvature = kappa
-            .iter()
-            .zip(&in_band)
-            .map(|(k, &b)| if b { *k } else { 0.0 })
-            .collect();
-        Ok(SurfaceForce {
-            accel,
-            curvature,
+        Ok(csf(
+            self.sigma,
+            chi,
+            particles.rho0,
+            kappa,
             normal,
-            jump,
-        })
+            &weights,
+        ))
     }
     fn sigma(&self) -> f64 {
         self.sigma

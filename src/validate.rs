@@ -54,7 +54,10 @@ pub struct ValidateOptions {
 
 const MODELS: [&str; 2] = ["rbf", "morris"];
 
-fn drop_case(model: &str, shape: &str, dx: f64, end: f64, viscosity: f64) -> Case<2> {
+/// The paper's surface-tension fluid (rho = 1000, sigma = 0.05) with `viscosity` and `model`,
+/// particles `dx` apart filling `shape` (a case file's inline table), run to `end`: the case of
+/// the square-droplet, Laplace and currents studies, and of the tests and benches.
+pub fn drop_case(model: &str, shape: &str, dx: f64, end: f64, viscosity: f64) -> Case<2> {
     let text = format!(
         r#"
 dimension = 2

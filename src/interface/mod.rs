@@ -453,13 +453,22 @@ pub fn morris_curvature<const D: usize>(
     kernel: &AnyKernel,
     spacing: f64,
 ) -> Vec<f64> {
-    morris_curvature_in(positions, kernel, spacing, MORRIS_NORMAL_THRESHOLD)
+    if positions.is_empty() {
+        return Vec::new();
+    }
+    let sampler = ColorSampler::new(positions, *kernel, spacing);
+    let grads: Vec<Vector<D>> = positions
+        .par_iter()
+        .map(|x| sampler.value_and_gradient(x).1)
+        .collect();
+    morris_curvature_in(positions, &grads, kernel, spacing, MORRIS_NORMAL_THRESHOLD)
         .into_iter()
         .map(|k| k.unwrap_or(0.0))
         .collect()
 }
 
-/// [`morris_curvature`] at every particle whose own `|grad C| h` exceeds `own_threshold` and
+/// [`morris_curvature`] from the colour gradients `grads` at the particles (nominal volume
+/// `spacing^D`), at every particle whose own `|grad C| h` exceeds `own_threshold` and
 /// that has a neighbour with a valid normal (`None` elsewhere): the divergence runs over those
 /// neighbours, and the particle's own normal is its colour gradient's direction. With
 /// `own_threshold` below [`MORRIS_NORMAL_THRESHOLD`] this reaches the second particle row,
@@ -467,6 +476,7 @@ pub fn morris_curvature<const D: usize>(
 /// a particle deep inside has no neighbour with a valid normal.
 pub fn morris_curvature_in<const D: usize>(
     positions: &[Vector<D>],
+    grads: &[Vector<D>],
     kernel: &AnyKernel,
     spacing: f64,
     own_threshold: f64,
@@ -474,13 +484,8 @@ pub fn morris_curvature_in<const D: usize>(
     if positions.is_empty() {
         return Vec::new();
     }
-    let sampler = ColorSampler::new(positions, *kernel, spacing);
     let volume = spacing.powi(D as i32);
     let h = kernel.h();
-    let grads: Vec<Vector<D>> = positions
-        .par_iter()
-        .map(|x| sampler.value_and_gradient(x).1)
-        .collect();
     let direction = |g: &Vector<D>, threshold: f64| {
         let gn = g.norm();
         (gn * h > threshold).then(|| g / gn)

@@ -1,30 +1,11 @@
 //! Cases shared by the tests and the benches (included by path from `benches/`).
 
-use meniscus::case::{self, Case};
+use meniscus::case::Case;
 
 /// The paper's surface-tension fluid (rho = 1000, mu = 0.3, sigma = 0.05) with `model`, particles
 /// `dx` apart filling `shape` (a TOML inline table), run to `end`.
 pub fn droplet_case(model: &str, dx: f64, shape: &str, end: f64) -> Case<2> {
-    let text = format!(
-        r#"
-dimension = 2
-[fluid]
-density = 1000.0
-viscosity = 0.3
-surface_tension = 0.05
-[particles]
-spacing = {dx:e}
-shape = {shape}
-[surface_tension]
-model = "{model}"
-[time]
-end = {end:e}
-"#
-    );
-    case::parse(&text)
-        .unwrap()
-        .validate::<2>("droplet")
-        .unwrap()
+    meniscus::validate::drop_case(model, shape, dx, end, 0.3)
 }
 
 /// A square `side` wide about the origin, as a case's `shape`.
