@@ -113,12 +113,15 @@ pub struct Simulation<const D: usize> {
     pub workspace: Workspace<D>,
 }
 
-/// What a step keeps for the next: the neighbour lists at `r^n` and at `r*` (their buffers),
-/// and the multigrid hierarchy of the pressure solve.
+/// What a step keeps for the next: the neighbour lists at `r^n`, at `r*` and at the corrected
+/// positions (their buffers and Verlet candidates), and the multigrid hierarchy of the pressure
+/// solve.
 #[derive(Clone, Debug, Default)]
 pub struct Workspace<const D: usize> {
     nl: NeighborList<D>,
     nl_star: NeighborList<D>,
+    /// The list at the corrected positions, for shifting.
+    nl_shift: NeighborList<D>,
     /// The pressure solve's multigrid hierarchy.
     pub multigrid: MultigridCache,
 }
@@ -307,7 +310,8 @@ impl<const D: usize> Simulation<D> {
     }
 
     fn shift(&mut self, params: &ShiftingParams, dt: f64) {
-        let nl = NeighborList::build(&self.particles.pos, &self.kernel, &self.domain);
+        let mut nl = std::mem::take(&mut self.workspace.nl_shift);
+        nl.rebuild(&self.particles.pos, &self.kernel, &self.domain);
         let dr = shift_vectors(
             &nl,
             &self.kernel,
@@ -324,6 +328,7 @@ impl<const D: usize> Simulation<D> {
             self.particles.vel[i] += grad_v[i] * dr[i];
             self.particles.pos[i] = self.domain.wrap_position(self.particles.pos[i] + dr[i]);
         }
+        self.workspace.nl_shift = nl;
     }
 
     fn check_stability(&self, poisson: &SolveInfo) -> Result<(), SimError> {

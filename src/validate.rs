@@ -544,6 +544,67 @@ pub fn damped_period(sigma: f64, mu: f64, rho: f64, radius: f64) -> f64 {
     }
 }
 
+/// The mode-2 stiffness of a model's discrete force balance, `(omega_num / omega)^2`: one step
+/// from rest of the oscillation study's drop (`R = 4.8e-3` m, `sigma = 0.2`, `mu = 0.02`, no
+/// shifting) whose lattice is strained to `x (1 + eps)`, `y (1 - eps)`, the state of the mode-2
+/// flow at its largest deformation `a = eps R`. Linear theory accelerates the drop by
+/// `-omega^2 (x, -y) eps`; the ratio is the least-squares coefficient of the particles'
+/// acceleration `v / dt` along `(x, -y)` (weighted by mass and `r^2`, the mode's generalised
+/// force) over that. A ratio of 1.1 makes the period 5% short. `None` when the step fails.
+pub fn mode2_stiffness(model: &str, resolution: f64, eps: f64) -> Option<f64> {
+    let (rho, sigma, r) = (OSC_DENSITY, 0.2, OSC_RADIUS);
+    let dx = r / resolution;
+    let text = format!(
+        r#"
+dimension = 2
+[fluid]
+density = {rho:e}
+viscosity = {OSC_VISCOSITY:e}
+surface_tension = {sigma:e}
+[particles]
+spacing = {dx:e}
+shape = {{ kind = "circle", center = [0.0, 0.0], radius = {r:e} }}
+[surface_tension]
+model = "{model}"
+[time]
+end = 1.0
+[numerics]
+shifting = false
+[output]
+vtk = false
+"#
+    );
+    let case = case::parse(&text)
+        .and_then(|c| c.validate::<2>("mode2"))
+        .ok()?;
+    let mut sim = case.build();
+    for x in sim.particles.pos.iter_mut() {
+        x[0] *= 1.0 + eps;
+        x[1] *= 1.0 - eps;
+    }
+    let n = sim.particles.len() as f64;
+    // The strain keeps the area: R from the particle count, a from the mode-2 moment.
+    let radius = (n * dx * dx / std::f64::consts::PI).sqrt();
+    let c = sim.particles.centroid();
+    let moment: f64 = sim
+        .particles
+        .pos
+        .iter()
+        .map(|x| (x[0] - c[0]).powi(2) - (x[1] - c[1]).powi(2))
+        .sum::<f64>()
+        / n;
+    let amplitude = moment / radius;
+    let dt = sim.step().ok()?.dt;
+    let (mut num, mut den) = (0.0, 0.0);
+    for (x, v) in sim.particles.pos.iter().zip(&sim.particles.vel) {
+        let (x0, y0) = (x[0] - c[0], x[1] - c[1]);
+        num += (v[0] * x0 - v[1] * y0) / dt;
+        den += x0 * x0 + y0 * y0;
+    }
+    let omega2 = 6.0 * sigma / (rho * radius.powi(3));
+    Some(-(num / den) / (omega2 * amplitude / radius))
+}
+
 /// The time series of one oscillating-drop run.
 #[derive(Clone, Debug, Default)]
 pub struct OscillationTrace {
@@ -946,6 +1007,36 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             },
             OSC_SIGMAS.len()
         );
+    }
+
+    // The mode-2 stiffness of the force balance, from one step each.
+    let _ = writeln!(
+        out.report,
+        "\nMode-2 stiffness `(omega_num / omega)^2` of the discrete force balance: one step from rest of the drop strained into the mode-2 shape, eps = 0.01 (`validate::mode2_stiffness`); 1 is linear theory, 1.1 makes the period 5% short.\n\n| model | R/dx | stiffness | vs 1 |\n| --- | --- | --- | --- |"
+    );
+    for model in MODELS {
+        for res in [10.0, 20.0, 30.0] {
+            let k = mode2_stiffness(model, res, 0.01).unwrap_or(f64::NAN);
+            let _ = writeln!(
+                out.report,
+                "| {model} | {res} | {} | {} |",
+                fmt_or(k, 4),
+                if k.is_finite() {
+                    format!("{:+.1}%", 100.0 * (k - 1.0))
+                } else {
+                    "-".into()
+                }
+            );
+            out.rows.push(Row {
+                study: "oscillation".into(),
+                model: model.into(),
+                case: "mode2_one_step".into(),
+                resolution: res,
+                quantity: "mode2_stiffness".into(),
+                simulated: k,
+                analytic: 1.0,
+            });
+        }
     }
 
     // The paper's own parameters.

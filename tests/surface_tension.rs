@@ -87,3 +87,15 @@ fn square_droplet_kinetic_energy_decays_below_1e_3_of_its_peak() {
     eprintln!("square droplet, R/dx = 10, t = 20 ms: final / peak kinetic energy rbf {rbf:.3e}");
     assert!(rbf < 1e-3, "rbf {rbf:.3e}");
 }
+
+/// The discrete force balance has linear theory's mode-2 stiffness: one step from rest of a drop
+/// strained into the mode-2 shape, the acceleration's generalised force over `omega^2 a`
+/// (`validate::mode2_stiffness`), within 2% at R/dx = 20. Measured 0.998 (R/dx 10 / 30: 0.976 /
+/// 0.998); with the band threshold at 0.05 it was 1.110 (1.071 / 1.114), which made every
+/// period of the oscillation study at R/dx = 20 short by 2.3-3.8%.
+#[test]
+fn mode2_stiffness_matches_linear_theory() {
+    let k = meniscus::validate::mode2_stiffness("rbf", 20.0, 0.01).expect("the step runs");
+    eprintln!("mode-2 stiffness, R/dx = 20, eps = 0.01: rbf {k:.4}");
+    assert!((k - 1.0).abs() < 0.02, "stiffness {k}");
+}

@@ -122,12 +122,23 @@ pub const DEFAULT_ETA: f64 = 1.0 - 1.0e-7;
 /// reconstructed interface. On a lattice drop (quintic kernel, `h = dx`) `|grad C_sph| h` is up to
 /// 0.53 on the outer particle row, up to 0.18 on the next and below 0.02 on the third; a uniform
 /// jitter of `+-0.1 dx` raises it to 0.14-0.17 deep inside the drop, which the depth limit keeps
-/// out. The band must hold the second row: the symmetric pressure gradient pushes every particle
-/// whose kernel the surface cuts outward by `2 p grad C_sph / rho`, and the surface pressure of
-/// the projection (see `solver`) balances that push against the force only where the force acts.
-/// Measured with the first row alone (threshold 0.25): a drop at rest at mu = 0.02, sigma = 0.2,
-/// R/dx = 10 blows up within 0.05 s.
-pub const DEFAULT_BAND_THRESHOLD: f64 = 0.05;
+/// out, so the threshold only spares the reconstruction the particles whose kernel does not
+/// reach the surface.
+///
+/// Why so low: the band must hold the whole tail of the delta function `|grad C_sph|`, or the
+/// force of a uniform curvature does work on a divergence-free deformation. On a drop strained
+/// to `x (1 + eps)`, `y (1 - eps)` (the mode-2 flow's shape), `sum_band V |grad C_sph| n . u` for
+/// the strain `u = (x, -y)`, zero in the continuum, was 0.21 `eps pi R^2` at R/dx 10 to 40 with
+/// the threshold at 0.05 (the third row cut off, where a strain moves the cut), 0.024-0.04 at
+/// 0.01 and 0.017 / 0.008 at R/dx 20 / 40 with 0.001, as with every particle. That spurious work
+/// made the mode-2 force 11% too stiff at R/dx 20 and 30 ([`crate::validate::mode2_stiffness`]:
+/// 1.071 / 1.110 / 1.114 at R/dx 10 / 20 / 30 with 0.05, 0.976 / 0.998 / 0.998 with 0.001), so
+/// every oscillation period came out short. The band must hold the second row at least: the
+/// symmetric pressure gradient pushes every particle whose kernel the surface cuts outward by
+/// `2 p grad C_sph / rho`, and the surface pressure of the projection (see `solver`) balances
+/// that push against the force only where the force acts. Measured with the first row alone
+/// (threshold 0.25): a drop at rest at mu = 0.02, sigma = 0.2, R/dx = 10 blows up within 0.05 s.
+pub const DEFAULT_BAND_THRESHOLD: f64 = 0.001;
 
 /// Default band depth, in units of `h`: band particles lie at most this far from the
 /// `C_rbf = C_I` level set (the Newton projection's length), two particle rows and a half.
