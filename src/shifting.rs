@@ -1,6 +1,7 @@
 //! Particle shifting (Lind, Xu, Stansby & Rogers 2012): a small move down the gradient of the
 //! particle concentration, which keeps long projection runs from clustering particles along
-//! streamlines. Free-surface particles move only tangentially, so the surface is not smeared.
+//! streamlines. Particles near a free surface move only tangentially, so the surface is not
+//! smeared.
 
 use crate::Vector;
 use crate::kernel::Kernel;
@@ -37,8 +38,16 @@ impl Default for ShiftingParams {
 }
 
 /// Shift vectors `dr_i = -A h |v_i| dt grad C_i` with Lind's anti-clumping term
-/// `(1 + 0.2 (W_ij / W(dx))^4)`; on free-surface particles the normal part (along `grad C`) is
-/// removed.
+/// `(1 + 0.2 (W_ij / W(dx))^4)`; on free-surface particles and every particle within the kernel
+/// support of one, the normal part (along `grad C`) is removed.
+///
+/// Why the whole support, not the free-surface row alone: below the surface `grad C` points at
+/// the void, so the second and third rows were shifted outward, into the surface, at a rate that
+/// follows `|v|`. On an oscillating drop that lengthened the period and damped it: released from
+/// the mode-2 shape (eps = 0.03, R/dx = 20, sigma = 0.2, mu = 0.02), the half period between the
+/// first two zero crossings of the deformation was 6.7% long with the surface row alone, 0.4%
+/// long without shifting, 0.3% short with the whole support; at sigma = 0.0125 / 0.05 it is 0.4 /
+/// 0.6% long.
 #[allow(clippy::too_many_arguments)]
 pub fn shift_vectors<const D: usize>(
     nl: &NeighborList<D>,
@@ -63,7 +72,8 @@ pub fn shift_vectors<const D: usize>(
             }
             g *= volume;
             let mut dr = g * (-params.coefficient * h * vel[i].norm() * dt);
-            if free_surface[i] {
+            let near_surface = free_surface[i] || nl.of(i).iter().any(|p| free_surface[p.j()]);
+            if near_surface {
                 let gn = g.norm();
                 if gn > 0.0 {
                     let n = g / gn;

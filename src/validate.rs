@@ -605,6 +605,77 @@ vtk = false
     Some(-(num / den) / (omega2 * amplitude / radius))
 }
 
+/// A drop strained into the mode-2 shape and released from rest ([`released_drop`]).
+#[derive(Clone, Copy, Debug)]
+pub struct ReleasedDrop {
+    /// Time between the first two zero crossings of the mode-2 deformation (NaN if not seen).
+    pub half_period: f64,
+    /// The damped linear oscillator's, `pi / sqrt(omega^2 - gamma^2)`.
+    pub analytic_half_period: f64,
+    /// Deformation `a / R` at release and its most negative value after it.
+    pub initial: f64,
+    pub overshoot: f64,
+    pub steps: usize,
+    pub wall_seconds: f64,
+}
+
+/// The oscillation study's drop (`R = 4.8e-3` m, `mu = 0.02`, shifting as in the study) strained to
+/// `x (1 + eps)`, `y (1 - eps)` and released from rest, run to its second zero crossing of
+/// `mean(x^2 - y^2)`. The half period between the two crossings is linear theory's
+/// `pi / sqrt(omega^2 - gamma^2)` for a damped mode-2 oscillator, whatever its damping, and the
+/// run carries no other mode: the period without the initial field's vorticity or the quadrant
+/// fit's noise. `Err` when the run stops.
+pub fn released_drop(
+    model: &str,
+    sigma: f64,
+    resolution: f64,
+    eps: f64,
+) -> Result<ReleasedDrop, String> {
+    let mut spec = OscillationSpec::linear(model, sigma, resolution, 1.0);
+    spec.u0 = 0.0;
+    let half = 0.5 * damped_period(sigma, spec.viscosity, OSC_DENSITY, spec.radius);
+    spec.end = 4.0 * half;
+    let mut sim = spec.case().build();
+    for x in sim.particles.pos.iter_mut() {
+        x[0] *= 1.0 + eps;
+        x[1] *= 1.0 - eps;
+    }
+    let r2 = spec.radius * spec.radius;
+    let deformation = |p: &crate::particles::Particles<2>| {
+        let c = p.centroid();
+        p.pos
+            .iter()
+            .map(|x| (x[0] - c[0]).powi(2) - (x[1] - c[1]).powi(2))
+            .sum::<f64>()
+            / (p.len().max(1) as f64 * r2)
+    };
+    let start = Instant::now();
+    let initial = deformation(&sim.particles);
+    let (mut d_prev, mut t_prev, mut overshoot) = (initial, 0.0, 0.0f64);
+    let mut crossings = Vec::new();
+    while crossings.len() < 2 && sim.time < spec.end {
+        sim.step().map_err(|e| e.to_string())?;
+        let d = deformation(&sim.particles);
+        overshoot = overshoot.min(d);
+        if d.signum() != d_prev.signum() {
+            crossings.push(t_prev + (sim.time - t_prev) * d_prev / (d_prev - d));
+        }
+        (d_prev, t_prev) = (d, sim.time);
+    }
+    Ok(ReleasedDrop {
+        half_period: if crossings.len() == 2 {
+            crossings[1] - crossings[0]
+        } else {
+            f64::NAN
+        },
+        analytic_half_period: half,
+        initial,
+        overshoot,
+        steps: sim.step_count,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
 /// The time series of one oscillating-drop run.
 #[derive(Clone, Debug, Default)]
 pub struct OscillationTrace {
@@ -1035,6 +1106,51 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
                 quantity: "mode2_stiffness".into(),
                 simulated: k,
                 analytic: 1.0,
+            });
+        }
+    }
+
+    // The released drop: the period with no other mode and no fit.
+    let eps = 0.03;
+    let _ = writeln!(
+        out.report,
+        "\nReleased drop: strained to `x (1 + {eps})`, `y (1 - {eps})` and released from rest (`validate::released_drop`); the half period is the time between the first two zero crossings of the deformation, against `pi / sqrt(omega^2 - gamma^2)`.\n\n| model | sigma (N/m) | half period (s) | analytic (s) | error | a/R at release | most negative a/R | steps | run time (s) |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    );
+    for model in MODELS {
+        for &sigma in &OSC_SIGMAS {
+            let (sim_half, analytic, line) = match released_drop(model, sigma, ratio, eps) {
+                Ok(rd) => (
+                    rd.half_period,
+                    rd.analytic_half_period,
+                    format!(
+                        "{} | {:.4e} | {} | {:.4} | {:.4} | {} | {:.0}",
+                        fmt_or(rd.half_period, 4),
+                        rd.analytic_half_period,
+                        pct((rd.half_period - rd.analytic_half_period) / rd.analytic_half_period),
+                        rd.initial,
+                        rd.overshoot,
+                        rd.steps,
+                        rd.wall_seconds
+                    ),
+                ),
+                Err(e) => {
+                    let half = 0.5 * damped_period(sigma, OSC_VISCOSITY, rho, r);
+                    (
+                        f64::NAN,
+                        half,
+                        format!("- | {half:.4e} | - | - | - | - | stopped: {e}"),
+                    )
+                }
+            };
+            let _ = writeln!(out.report, "| {model} | {sigma} | {line} |");
+            out.rows.push(Row {
+                study: "oscillation".into(),
+                model: model.into(),
+                case: format!("released_sigma_{sigma}"),
+                resolution: ratio,
+                quantity: "half_period".into(),
+                simulated: sim_half,
+                analytic,
             });
         }
     }

@@ -28,9 +28,10 @@ fn period_error(label: &str, spec: &OscillationSpec) -> f64 {
 
 /// The low-resolution check: a small-amplitude run of the linear study, R/dx = 10,
 /// sigma = 0.2, mu = 0.02 (gamma/omega = 0.03), U0 = 0.1 (amplitude 3% of R), within 5% of
-/// linear theory. Measured 1.7% (6.3% with the band threshold at 0.05, when a strained band
-/// made the force 7% too stiff at this resolution, see `mode2_stiffness_matches_linear_theory`;
-/// 28.9% before the surface pressure was taken out of the pressure solve).
+/// linear theory. Measured 1.5% (1.7% before shifting kept the rows below the surface from
+/// moving along the normal; 6.3% with the band threshold at 0.05, when a strained band made the
+/// force 7% too stiff at this resolution, see `mode2_stiffness_matches_linear_theory`; 28.9%
+/// before the surface pressure was taken out of the pressure solve).
 ///
 /// The paper's own case (U0 = 0.6, mu = 0.1) is not checked against linear theory here: it
 /// deforms the drop to 0.42 R, where the period is longer than the linear one (8.9% at R/dx 10).
@@ -45,9 +46,10 @@ fn rbf_small_amplitude_period_at_low_viscosity_is_within_5_percent() {
 
 /// The oscillation runs' drop, given no initial velocity, keeps its shape: mode-2 deformation
 /// `mean(x^2 - y^2) / R^2` below 0.005 over the run. Measured at R/dx = 10, mu = 0.02,
-/// sigma = 0.2: 0.0017. It was 0.0092 with the band threshold at 0.05 and 0.0134 before the
-/// surface pressure was taken out of the pressure solve: spurious currents that this viscosity
-/// does not damp fed a mode-2 oscillation of their own.
+/// sigma = 0.2: 0.0001. It was 0.0017 while shifting moved the rows below the surface along the
+/// normal, 0.0092 with the band threshold at 0.05 and 0.0134 before the surface pressure was
+/// taken out of the pressure solve: spurious currents that this viscosity does not damp fed a
+/// mode-2 oscillation of their own.
 #[test]
 fn drop_at_rest_keeps_its_shape_at_low_viscosity() {
     let mut spec = OscillationSpec::linear("rbf", 0.2, 10.0, 2.25);
@@ -59,4 +61,26 @@ fn drop_at_rest_keeps_its_shape_at_low_viscosity() {
     let a = tr.amplitude();
     eprintln!("drop at rest, R/dx = 10: largest mode-2 deformation {a:.4}");
     assert!(a < 0.005, "deformation {a}");
+}
+
+/// The period target at its resolution, R/dx = 20, on the cleanest period there is: the
+/// drop strained into the mode-2 shape (eps = 0.03) and released from rest, sigma = 0.2,
+/// mu = 0.02; the half period between the deformation's first two zero crossings within 3% of
+/// `pi / sqrt(omega^2 - gamma^2)`. Measured -0.3%. Before particle shifting kept the rows below
+/// the free surface from moving along the normal it was +6.7% (without shifting +0.4%).
+#[test]
+fn rbf_released_drop_half_period_at_r_over_dx_20_is_within_3_percent() {
+    let rd = meniscus::validate::released_drop("rbf", 0.2, 20.0, 0.03).expect("the run holds");
+    let err = (rd.half_period - rd.analytic_half_period) / rd.analytic_half_period;
+    eprintln!(
+        "released drop, R/dx = 20, sigma = 0.2: half period {:.5e} s vs {:.5e} s ({:+.2}%), a/R {:.4} -> {:.4}, {} steps in {:.0} s",
+        rd.half_period,
+        rd.analytic_half_period,
+        100.0 * err,
+        rd.initial,
+        rd.overshoot,
+        rd.steps,
+        rd.wall_seconds
+    );
+    assert!(err.abs() < 0.03, "half period error {err}");
 }
