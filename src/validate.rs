@@ -544,6 +544,24 @@ pub fn damped_period(sigma: f64, mu: f64, rho: f64, radius: f64) -> f64 {
     }
 }
 
+/// `mean((x - cx)^2 - (y - cy)^2)` about the centroid: `R a` for an edge `r = R + a cos 2 theta`.
+fn mode2_moment(p: &crate::particles::Particles<2>) -> f64 {
+    let c = p.centroid();
+    p.pos
+        .iter()
+        .map(|x| (x[0] - c[0]).powi(2) - (x[1] - c[1]).powi(2))
+        .sum::<f64>()
+        / p.len().max(1) as f64
+}
+
+/// Strains the particles into the mode-2 shape, `x (1 + eps)`, `y (1 - eps)` about the origin.
+fn strain_mode2(p: &mut crate::particles::Particles<2>, eps: f64) {
+    for x in p.pos.iter_mut() {
+        x[0] *= 1.0 + eps;
+        x[1] *= 1.0 - eps;
+    }
+}
+
 /// The mode-2 stiffness of a model's discrete force balance, `(omega_num / omega)^2`: one step
 /// from rest of the oscillation study's drop (`R = 4.8e-3` m, `sigma = 0.2`, `mu = 0.02`, no
 /// shifting) whose lattice is strained to `x (1 + eps)`, `y (1 - eps)`, the state of the mode-2
@@ -552,48 +570,19 @@ pub fn damped_period(sigma: f64, mu: f64, rho: f64, radius: f64) -> f64 {
 /// acceleration `v / dt` along `(x, -y)` (weighted by mass and `r^2`, the mode's generalised
 /// force) over that. A ratio of 1.1 makes the period 5% short. `None` when the step fails.
 pub fn mode2_stiffness(model: &str, resolution: f64, eps: f64) -> Option<f64> {
-    let (rho, sigma, r) = (OSC_DENSITY, 0.2, OSC_RADIUS);
-    let dx = r / resolution;
-    let text = format!(
-        r#"
-dimension = 2
-[fluid]
-density = {rho:e}
-viscosity = {OSC_VISCOSITY:e}
-surface_tension = {sigma:e}
-[particles]
-spacing = {dx:e}
-shape = {{ kind = "circle", center = [0.0, 0.0], radius = {r:e} }}
-[surface_tension]
-model = "{model}"
-[time]
-end = 1.0
-[numerics]
-shifting = false
-[output]
-vtk = false
-"#
-    );
-    let case = case::parse(&text)
-        .and_then(|c| c.validate::<2>("mode2"))
-        .ok()?;
+    let (rho, sigma) = (OSC_DENSITY, 0.2);
+    let mut spec = OscillationSpec::linear(model, sigma, resolution, 1.0);
+    spec.u0 = 0.0;
+    spec.shifting = false;
+    let dx = spec.spacing();
+    let case = spec.case();
     let mut sim = case.build();
-    for x in sim.particles.pos.iter_mut() {
-        x[0] *= 1.0 + eps;
-        x[1] *= 1.0 - eps;
-    }
+    strain_mode2(&mut sim.particles, eps);
     let n = sim.particles.len() as f64;
     // The strain keeps the area: R from the particle count, a from the mode-2 moment.
     let radius = (n * dx * dx / std::f64::consts::PI).sqrt();
     let c = sim.particles.centroid();
-    let moment: f64 = sim
-        .particles
-        .pos
-        .iter()
-        .map(|x| (x[0] - c[0]).powi(2) - (x[1] - c[1]).powi(2))
-        .sum::<f64>()
-        / n;
-    let amplitude = moment / radius;
+    let amplitude = mode2_moment(&sim.particles) / radius;
     let dt = sim.step().ok()?.dt;
     let (mut num, mut den) = (0.0, 0.0);
     for (x, v) in sim.particles.pos.iter().zip(&sim.particles.vel) {
@@ -636,19 +625,9 @@ pub fn released_drop(
     let half = 0.5 * damped_period(sigma, spec.viscosity, OSC_DENSITY, spec.radius);
     spec.end = 4.0 * half;
     let mut sim = spec.case().build();
-    for x in sim.particles.pos.iter_mut() {
-        x[0] *= 1.0 + eps;
-        x[1] *= 1.0 - eps;
-    }
+    strain_mode2(&mut sim.particles, eps);
     let r2 = spec.radius * spec.radius;
-    let deformation = |p: &crate::particles::Particles<2>| {
-        let c = p.centroid();
-        p.pos
-            .iter()
-            .map(|x| (x[0] - c[0]).powi(2) - (x[1] - c[1]).powi(2))
-            .sum::<f64>()
-            / (p.len().max(1) as f64 * r2)
-    };
+    let deformation = |p: &crate::particles::Particles<2>| mode2_moment(p) / r2;
     let start = Instant::now();
     let initial = deformation(&sim.particles);
     let (mut d_prev, mut t_prev, mut overshoot) = (initial, 0.0, 0.0f64);
