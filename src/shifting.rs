@@ -1,7 +1,6 @@
 //! Particle shifting (Lind, Xu, Stansby & Rogers 2012): a small move down the gradient of the
 //! particle concentration, which keeps long projection runs from clustering particles along
-//! streamlines. Particles near a free surface move only tangentially, so the surface is not
-//! smeared.
+//! streamlines. Free-surface particles move only tangentially, so the surface is not smeared.
 
 use crate::Vector;
 use crate::kernel::Kernel;
@@ -38,16 +37,19 @@ impl Default for ShiftingParams {
 }
 
 /// Shift vectors `dr_i = -A h |v_i| dt grad C_i` with Lind's anti-clumping term
-/// `(1 + 0.2 (W_ij / W(dx))^4)`; on free-surface particles and every particle within the kernel
-/// support of one, the normal part (along `grad C`) is removed.
+/// `(1 + 0.2 (W_ij / W(dx))^4)`; on free-surface particles the normal part (along `grad C`) is
+/// removed, which, `dr` being along `grad C`, leaves them unshifted.
 ///
-/// Why the whole support, not the free-surface row alone: below the surface `grad C` points at
-/// the void, so the second and third rows were shifted outward, into the surface, at a rate that
-/// follows `|v|`. On an oscillating drop that lengthened the period and damped it: released from
-/// the mode-2 shape (eps = 0.03, R/dx = 20, sigma = 0.2, mu = 0.02), the half period between the
-/// first two zero crossings of the deformation was 6.7% long with the surface row alone, 0.4%
-/// long without shifting, 0.3% short with the whole support; at sigma = 0.0125 / 0.05 it is 0.4 /
-/// 0.6% long.
+/// Known cost, measured on an oscillating drop: below the surface `grad C` points at the void, so
+/// the second and third rows are shifted outward, into the surface, at a rate that follows `|v|`.
+/// Released from the mode-2 shape (eps = 0.03, R/dx = 20, sigma = 0.2, mu = 0.02) the half period
+/// is 6.7% long (without shifting 0.4%). Leaving every particle within the kernel support of the
+/// surface unshifted brought it to -0.3% and the oscillation study's five R/dx = 20 periods to
+/// +1.2-2.6%, but the paper's large-amplitude case (U0 = 0.6, R/dx = 20,
+/// `cases/oscillating_droplet.toml`) then blew up at t = 12.8 ms; shifting those rows along the
+/// RBF interface's tangent kept it stable but made the half period +2.2% and the R/dx = 10
+/// small-amplitude period 5.1%. Not kept: the rows below the surface still need a shift that
+/// keeps them regular without moving them along the normal.
 #[allow(clippy::too_many_arguments)]
 pub fn shift_vectors<const D: usize>(
     nl: &NeighborList<D>,
@@ -72,8 +74,7 @@ pub fn shift_vectors<const D: usize>(
             }
             g *= volume;
             let mut dr = g * (-params.coefficient * h * vel[i].norm() * dt);
-            let near_surface = free_surface[i] || nl.of(i).iter().any(|p| free_surface[p.j()]);
-            if near_surface {
+            if free_surface[i] {
                 let gn = g.norm();
                 if gn > 0.0 {
                     let n = g / gn;
