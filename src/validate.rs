@@ -701,10 +701,9 @@ pub fn run_oscillation(spec: &OscillationSpec, dir: &Path) -> std::io::Result<Os
     let result = run(&case, &quiet(dir), |sim, _| {
         let p = &sim.particles;
         let c = p.centroid();
-        let (mut qx, mut qy, mut nq, mut d) = (0.0, 0.0, 0usize, 0.0);
+        let (mut qx, mut qy, mut nq) = (0.0, 0.0, 0usize);
         for x in &p.pos {
             let (dx, dy) = (x[0] - c[0], x[1] - c[1]);
-            d += dx * dx - dy * dy;
             if dx > 0.0 && dy > 0.0 {
                 qx += dx;
                 qy += dy;
@@ -714,7 +713,7 @@ pub fn run_oscillation(spec: &OscillationSpec, dir: &Path) -> std::io::Result<Os
         let nq = nq.max(1) as f64;
         tr.time.push(sim.time);
         tr.quadrant.push((qx / nq, qy / nq));
-        tr.deformation.push(d / (p.len().max(1) as f64 * r2));
+        tr.deformation.push(mode2_moment(p) / r2);
         tr.kinetic_energy.push(p.kinetic_energy());
         tr.steps = sim.step_count;
     });
@@ -1097,29 +1096,25 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
     );
     for model in MODELS {
         for &sigma in &OSC_SIGMAS {
-            let (sim_half, analytic, line) = match released_drop(model, sigma, ratio, eps) {
+            let analytic = 0.5 * damped_period(sigma, OSC_VISCOSITY, rho, r);
+            let (sim_half, line) = match released_drop(model, sigma, ratio, eps) {
                 Ok(rd) => (
                     rd.half_period,
-                    rd.analytic_half_period,
                     format!(
                         "{} | {:.4e} | {} | {:.4} | {:.4} | {} | {:.0}",
                         fmt_or(rd.half_period, 4),
-                        rd.analytic_half_period,
-                        pct((rd.half_period - rd.analytic_half_period) / rd.analytic_half_period),
+                        analytic,
+                        pct((rd.half_period - analytic) / analytic),
                         rd.initial,
                         rd.overshoot,
                         rd.steps,
                         rd.wall_seconds
                     ),
                 ),
-                Err(e) => {
-                    let half = 0.5 * damped_period(sigma, OSC_VISCOSITY, rho, r);
-                    (
-                        f64::NAN,
-                        half,
-                        format!("- | {half:.4e} | - | - | - | - | stopped: {e}"),
-                    )
-                }
+                Err(e) => (
+                    f64::NAN,
+                    format!("- | {analytic:.4e} | - | - | - | - | stopped: {e}"),
+                ),
             };
             let _ = writeln!(out.report, "| {model} | {sigma} | {line} |");
             out.rows.push(Row {
