@@ -588,6 +588,12 @@ impl CaseFile {
             ShiftingSpec::Enabled(true) => Some(ShiftingParams::default()),
             ShiftingSpec::Params(p) => {
                 in_range("numerics.shifting.coefficient", p.coefficient, 0.0, 100.0)?;
+                let f = non_negative("numerics.shifting.surface_factor", p.surface_factor)?;
+                if f > 1.0 {
+                    return err(format!(
+                        "numerics.shifting.surface_factor = {f}: must be in [0, 1]"
+                    ));
+                }
                 in_range("numerics.shifting.max_shift", p.max_shift, 0.0, 0.5)?;
                 Some(*p)
             }

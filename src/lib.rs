@@ -20,6 +20,7 @@ pub mod solver;
 pub mod sph;
 pub mod surface_tension;
 pub mod validate;
+pub mod voids;
 
 /// A small fixed-size vector of `D` components.
 pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;

@@ -68,7 +68,7 @@ pub fn surface_pressure(jump: &[f64]) -> Option<Vec<f64>> {
 const ROW_BLOCK: usize = 1024;
 
 /// `A = -lap` restricted to the particles that are not on the free surface, in CSR form.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct PoissonMatrix {
     /// Unknown index of each particle (`None` on the free surface).
     pub unknown_of: Vec<Option<u32>>,
@@ -89,51 +89,90 @@ impl PoissonMatrix {
         rho: f64,
         eps2: f64,
     ) -> Self {
+        let mut m = Self::default();
+        m.assemble_into(nl, free_surface, mass, rho, eps2);
+        m
+    }
+
+    /// [`PoissonMatrix::assemble`] into this matrix's buffers, kept from an earlier step.
+    ///
+    /// Two passes: the row lengths, then the entries, each row block written in parallel into
+    /// its own part of `col` and `val`. Allocating the million entries of a 40k-particle matrix
+    /// afresh every step cost more in the kernel's zeroing of new pages than in filling them.
+    pub fn assemble_into<const D: usize>(
+        &mut self,
+        nl: &NeighborList<D>,
+        free_surface: &[bool],
+        mass: f64,
+        rho: f64,
+        eps2: f64,
+    ) {
         let n = nl.len();
-        let mut unknown_of = vec![None; n];
-        let mut particle_of = Vec::with_capacity(n);
-        for i in 0..n {
-            if !free_surface[i] {
-                unknown_of[i] = Some(particle_of.len() as u32);
-                particle_of.push(i as u32);
+        self.unknown_of.clear();
+        self.unknown_of.resize(n, None);
+        self.particle_of.clear();
+        for (i, (unknown, &fs)) in self.unknown_of.iter_mut().zip(free_surface).enumerate() {
+            if !fs {
+                *unknown = Some(self.particle_of.len() as u32);
+                self.particle_of.push(i as u32);
             }
         }
-        // Rows are assembled in parallel blocks, each into its own CSR pieces, then joined: no
-        // allocation per row (that was a tenth of a step at 40k particles).
-        let blocks: Vec<Csr> = particle_of
-            .par_chunks(ROW_BLOCK)
-            .map(|rows| {
-                let mut blk = Csr {
-                    diag: Vec::with_capacity(rows.len()),
-                    row_ptr: Vec::with_capacity(rows.len() + 1),
-                    col: Vec::with_capacity(32 * rows.len()),
-                    val: Vec::with_capacity(32 * rows.len()),
-                };
-                blk.row_ptr.push(0);
-                for &i in rows {
+        let (unknown_of, particle_of) = (&self.unknown_of, &self.particle_of);
+        let rows = particle_of.len();
+        let a = &mut self.a;
+        a.row_ptr.clear();
+        a.row_ptr.resize(rows + 1, 0);
+        a.diag.clear();
+        a.diag.resize(rows, 0.0);
+        a.row_ptr[1..]
+            .par_chunks_mut(ROW_BLOCK)
+            .zip(particle_of.par_chunks(ROW_BLOCK))
+            .for_each(|(lens, block)| {
+                for (len, &i) in lens.iter_mut().zip(block) {
+                    *len = nl
+                        .of(i as usize)
+                        .iter()
+                        .filter(|p| unknown_of[p.j()].is_some())
+                        .count();
+                }
+            });
+        for r in 0..rows {
+            a.row_ptr[r + 1] += a.row_ptr[r];
+        }
+        let nnz = a.row_ptr[rows];
+        a.col.resize(nnz, 0);
+        a.val.resize(nnz, 0.0);
+        let mut parts = Vec::with_capacity(rows.div_ceil(ROW_BLOCK));
+        let (mut col_rest, mut val_rest) = (&mut a.col[..], &mut a.val[..]);
+        for start in (0..rows).step_by(ROW_BLOCK) {
+            let end = (start + ROW_BLOCK).min(rows);
+            let len = a.row_ptr[end] - a.row_ptr[start];
+            let (c, cr) = std::mem::take(&mut col_rest).split_at_mut(len);
+            let (v, vr) = std::mem::take(&mut val_rest).split_at_mut(len);
+            parts.push((c, v));
+            (col_rest, val_rest) = (cr, vr);
+        }
+        parts
+            .into_par_iter()
+            .zip(a.diag.par_chunks_mut(ROW_BLOCK))
+            .zip(particle_of.par_chunks(ROW_BLOCK))
+            .for_each(|(((col, val), diags), block)| {
+                let mut k = 0;
+                for (d, &i) in diags.iter_mut().zip(block) {
                     let mut diag = 0.0;
                     for p in nl.of(i as usize) {
-                        let a = laplacian_weight(p, mass, rho, eps2);
-                        diag += a;
+                        let w = laplacian_weight(p, mass, rho, eps2);
+                        diag += w;
                         if let Some(u) = unknown_of[p.j()] {
-                            blk.col.push(u);
-                            blk.val.push(-a);
+                            col[k] = u;
+                            val[k] = -w;
+                            k += 1;
                         }
                     }
-                    blk.diag.push(diag);
-                    blk.row_ptr.push(blk.col.len());
+                    *d = diag;
                 }
-                blk
-            })
-            .collect();
-        let a = Csr::concat(&blocks);
-        let singular = particle_of.len() == n && n > 0;
-        Self {
-            unknown_of,
-            particle_of,
-            a,
-            singular,
-        }
+            });
+        self.singular = rows == n && n > 0;
     }
 
     /// Number of unknowns.

@@ -1,6 +1,7 @@
 //! Particle shifting (Lind, Xu, Stansby & Rogers 2012): a small move down the gradient of the
 //! particle concentration, which keeps long projection runs from clustering particles along
-//! streamlines. Free-surface particles move only tangentially, so the surface is not smeared.
+//! streamlines. Free-surface particles are not shifted, and the rows within the kernel support
+//! of the surface only weakly, so that the surface is neither smeared nor pressed outward.
 
 use crate::Vector;
 use crate::kernel::Kernel;
@@ -15,6 +16,10 @@ pub struct ShiftingParams {
     /// `A` in `D = A h |v| dt` (Lind et al. use 1 to 6).
     #[serde(default = "default_coefficient")]
     pub coefficient: f64,
+    /// Factor on the shift within the kernel support of a free-surface particle (see
+    /// [`shift_vectors`]).
+    #[serde(default = "default_surface_factor")]
+    pub surface_factor: f64,
     /// Largest shift per step, in units of the particle spacing.
     #[serde(default = "default_max_shift")]
     pub max_shift: f64,
@@ -22,6 +27,9 @@ pub struct ShiftingParams {
 
 fn default_coefficient() -> f64 {
     2.0
+}
+fn default_surface_factor() -> f64 {
+    0.0
 }
 fn default_max_shift() -> f64 {
     0.1
@@ -31,31 +39,46 @@ impl Default for ShiftingParams {
     fn default() -> Self {
         Self {
             coefficient: default_coefficient(),
+            surface_factor: default_surface_factor(),
             max_shift: default_max_shift(),
         }
     }
 }
 
 /// Shift vectors `dr_i = -A h |v_i| dt grad C_i` with Lind's anti-clumping term
-/// `(1 + 0.2 (W_ij / W(dx))^4)`; on free-surface particles the normal part (along `grad C`) is
-/// removed, which, `dr` being along `grad C`, leaves them unshifted.
+/// `(1 + 0.2 (W_ij / W(dx))^4)`, at most `max_shift` spacings.
 ///
-/// Known cost, measured on an oscillating drop: below the surface `grad C` points at the void, so
-/// the second and third rows are shifted outward, into the surface, at a rate that follows `|v|`.
-/// Released from the mode-2 shape (eps = 0.03, R/dx = 20, sigma = 0.2, mu = 0.02) the half period
-/// is 6.7% long (without shifting 0.4%). Leaving every particle within the kernel support of the
-/// surface unshifted brought it to -0.3% and the oscillation study's five R/dx = 20 periods to
-/// +1.2-2.6%, but the paper's large-amplitude case (U0 = 0.6, R/dx = 20,
-/// `cases/oscillating_droplet.toml`) then blew up at t = 12.8 ms; shifting those rows along the
-/// RBF interface's tangent kept it stable but made the half period +2.2% and the R/dx = 10
-/// small-amplitude period 5.1%. Not kept: the rows below the surface still need a shift that
-/// keeps them regular without moving them along the normal.
+/// `outer_surface` flags the free-surface particles that face the void around the fluid (see
+/// [`crate::voids::outer_surface`]); they are not shifted. Within their kernel support `grad C`
+/// is dominated by the kernel's truncation rather than by disorder: it points at the void, and
+/// the full shift moves the rows below the surface outward into it at a rate that follows `|v|`.
+/// There the shift is scaled by `surface_factor`. A hole inside the fluid is a lattice defect,
+/// not a surface: its rim is shifted in full, which closes it.
+///
+/// Measured on a drop strained into the mode-2 shape (eps = 0.03) and released from rest, R/dx =
+/// 20, sigma = 0.2, mu = 0.02 (`validate::released_drop`, the half period against linear theory;
+/// no shifting at all: +0.4%), by the factor within the support: 1: +6.7%; 0.5: +2.8%; 0.25:
+/// +0.2%; 0.125: -0.5%; 0: -0.3%. The small-amplitude run of the oscillation study at R/dx = 10
+/// (its period fit): 1: -1.7%; 0.5: +1.4%; 0.25: +9.1%, the fit's residual 22% of the amplitude
+/// (the third half period stretched); 0.125: +0.1%; 0: +1.4%. The study's five runs at R/dx =
+/// 20 (sigma = 0.0125 ... 0.2): with 0.125 +1.1 / +0.7 / +2.6 / +3.1 / -1.6%, fit residuals up to
+/// 9% of the amplitude; with 0 +1.5 / +1.7 / +2.6 / +1.6 / +1.1%, residuals 1-2%. Hence 0: the
+/// rows within the support of the outer surface are left as the flow moves them.
+///
+/// Before the outer surface was told from holes, every factor below 1 let the paper's
+/// large-amplitude case (`cases/oscillating_droplet.toml`, R/dx = 20) blow up between t = 10 and
+/// 13 ms, or reach 0.8-2.6 m/s (the field's peak is 0.22 m/s): the strain at the drop's centre
+/// opens a hole there, the free-surface test flags its rim, and with the rows around it barely
+/// shifted the hole grew until the surface-tension model reconstructed it as an interface.
+/// Keeping only the part of the shift tangential to the surface (as delta+-SPH and Khayyer et
+/// al.'s optimised shifting do) gave half periods within 0.6% for factors 0.125-0.5, and failed
+/// the same way then; it has not been re-tried since.
 #[allow(clippy::too_many_arguments)]
 pub fn shift_vectors<const D: usize>(
     nl: &NeighborList<D>,
     kernel: &impl Kernel,
     vel: &[Vector<D>],
-    free_surface: &[bool],
+    outer_surface: &[bool],
     volume: f64,
     spacing: f64,
     dt: f64,
@@ -67,23 +90,21 @@ pub fn shift_vectors<const D: usize>(
     (0..nl.len())
         .into_par_iter()
         .map(|i| {
+            if outer_surface[i] {
+                return Vector::<D>::zeros();
+            }
             let mut g = Vector::<D>::zeros();
             for p in nl.of(i) {
                 let ratio = kernel.w(p.r()) / w_dx;
                 g += p.grad_w() * (1.0 + 0.2 * ratio * ratio * ratio * ratio);
             }
-            g *= volume;
-            let mut dr = g * (-params.coefficient * h * vel[i].norm() * dt);
-            if free_surface[i] {
-                let gn = g.norm();
-                if gn > 0.0 {
-                    let n = g / gn;
-                    dr -= n * n.dot(&dr);
-                }
-            }
+            let mut dr = g * (-params.coefficient * h * vel[i].norm() * dt * volume);
             let len = dr.norm();
             if len > cap {
                 dr *= cap / len;
+            }
+            if nl.of(i).iter().any(|p| outer_surface[p.j()]) {
+                dr *= params.surface_factor;
             }
             dr
         })

@@ -11,6 +11,7 @@ use crate::projection::{
 use crate::shifting::{ShiftingParams, shift_vectors};
 use crate::sph;
 use crate::surface_tension::SurfaceTension;
+use crate::voids::outer_surface;
 use std::f64::consts::PI;
 
 /// Coefficients of the time-step limits, or a fixed step.
@@ -124,6 +125,8 @@ pub struct Workspace<const D: usize> {
     nl_shift: NeighborList<D>,
     /// The pressure solve's multigrid hierarchy.
     pub multigrid: MultigridCache,
+    /// The pressure matrix's buffers.
+    matrix: PoissonMatrix,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -233,7 +236,8 @@ impl<const D: usize> Simulation<D> {
             None => sph::divergence(&nl_star, &v_star, volume),
         };
         let p_s = p_surface.unwrap_or_else(|| vec![0.0; self.particles.len()]);
-        let matrix = PoissonMatrix::assemble(&nl_star, &free_surface, mass, rho, eps2);
+        let mut matrix = std::mem::take(&mut self.workspace.matrix);
+        matrix.assemble_into(&nl_star, &free_surface, mass, rho, eps2);
         let rhs: Vec<f64> = matrix
             .particle_of
             .iter()
@@ -293,6 +297,7 @@ impl<const D: usize> Simulation<D> {
         let n_free_surface = free_surface.iter().filter(|&&f| f).count();
         self.workspace.nl = nl;
         self.workspace.nl_star = nl_star;
+        self.workspace.matrix = matrix;
         self.particles.free_surface = free_surface;
 
         if let Some(shift) = self.params.shifting {
@@ -316,7 +321,12 @@ impl<const D: usize> Simulation<D> {
             &nl,
             &self.kernel,
             &self.particles.vel,
-            &self.particles.free_surface,
+            &outer_surface(
+                &self.particles.pos,
+                &self.particles.free_surface,
+                self.params.spacing,
+                &self.domain,
+            ),
             self.particles.volume(),
             self.params.spacing,
             dt,

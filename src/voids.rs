@@ -1,0 +1,230 @@
+//! Which free-surface particles face the void around the fluid, and which a hole inside it.
+//!
+//! Particle shifting treats the two differently (see [`crate::shifting::shift_vectors`]): the
+//! rows below the outer surface must not be pushed into it, while a hole that opens inside the
+//! fluid (at the stagnation point of a strong strain, say) is a lattice defect that the full
+//! shift closes.
+
+use crate::Vector;
+use crate::neighbors::Domain;
+use std::collections::VecDeque;
+
+/// Cell size of the occupancy grid, in particle spacings: large enough that a disordered but
+/// filled region leaves few empty cells, small enough that the void beyond a surface row is one.
+const CELL: f64 = 1.5;
+
+/// `free_surface[i]` and facing the outer void: an empty cell of the occupancy grid within one
+/// cell of the particle is connected, through empty cells, to the edge of the particles'
+/// bounding box (in a periodic box, to the largest empty region).
+pub fn outer_surface<const D: usize>(
+    pos: &[Vector<D>],
+    free_surface: &[bool],
+    spacing: f64,
+    domain: &Domain<D>,
+) -> Vec<bool> {
+    let n = pos.len();
+    if n == 0 || !free_surface.contains(&true) {
+        return vec![false; n];
+    }
+    let cell = CELL * spacing;
+    let (origin, dims, size, periodic) = match domain {
+        Domain::Periodic { min, max } => {
+            let dims: [usize; D] =
+                std::array::from_fn(|a| (((max[a] - min[a]) / cell).floor() as usize).max(1));
+            let size = Vector::<D>::from_fn(|a, _| (max[a] - min[a]) / dims[a] as f64);
+            (*min, dims, size, true)
+        }
+        Domain::Free => {
+            let mut lo = pos[0];
+            let mut hi = pos[0];
+            for x in pos {
+                lo = lo.inf(x);
+                hi = hi.sup(x);
+            }
+            let origin = lo - Vector::<D>::repeat(2.0 * cell);
+            let dims: [usize; D] =
+                std::array::from_fn(|a| ((hi[a] - lo[a]) / cell).floor() as usize + 5);
+            (origin, dims, Vector::<D>::repeat(cell), false)
+        }
+    };
+    let strides: [usize; D] = std::array::from_fn(|a| dims[..a].iter().product());
+    let cells: usize = dims.iter().product();
+    let coord = |x: &Vector<D>| -> [usize; D] {
+        std::array::from_fn(|a| {
+            let c = ((x[a] - origin[a]) / size[a]).floor() as isize;
+            if periodic {
+                c.rem_euclid(dims[a] as isize) as usize
+            } else {
+                c.clamp(0, dims[a] as isize - 1) as usize
+            }
+        })
+    };
+    let index = |c: &[usize; D]| -> usize { (0..D).map(|a| c[a] * strides[a]).sum() };
+    let unpack = |mut k: usize| -> [usize; D] {
+        std::array::from_fn(|a| {
+            let c = k % dims[a];
+            k /= dims[a];
+            c
+        })
+    };
+    // The cells one step from `c` along each axis (wrapped, or cut at the grid's edge).
+    let neighbours = |c: [usize; D], out: &mut Vec<usize>| {
+        out.clear();
+        for a in 0..D {
+            for step in [-1isize, 1] {
+                let v = c[a] as isize + step;
+                let v = if periodic {
+                    v.rem_euclid(dims[a] as isize)
+                } else if v < 0 || v >= dims[a] as isize {
+                    continue;
+                } else {
+                    v
+                };
+                let mut d = c;
+                d[a] = v as usize;
+                out.push(index(&d));
+            }
+        }
+    };
+    let mut occupied = vec![false; cells];
+    for x in pos {
+        occupied[index(&coord(x))] = true;
+    }
+    // Label the empty regions; note which touch the box's edge and how large each is.
+    let mut label = vec![usize::MAX; cells];
+    let (mut edge, mut sizes) = (Vec::new(), Vec::new());
+    let mut queue = VecDeque::new();
+    let mut next = Vec::with_capacity(2 * D);
+    for start in 0..cells {
+        if occupied[start] || label[start] != usize::MAX {
+            continue;
+        }
+        let id = sizes.len();
+        let (mut count, mut touches) = (0usize, false);
+        label[start] = id;
+        queue.push_back(start);
+        while let Some(k) = queue.pop_front() {
+            count += 1;
+            let c = unpack(k);
+            touches |= !periodic && (0..D).any(|a| c[a] == 0 || c[a] + 1 == dims[a]);
+            neighbours(c, &mut next);
+            for &m in &next {
+                if !occupied[m] && label[m] == usize::MAX {
+                    label[m] = id;
+                    queue.push_back(m);
+                }
+            }
+        }
+        sizes.push(count);
+        edge.push(touches);
+    }
+    let largest = sizes.iter().copied().max().unwrap_or(0);
+    let open: Vec<bool> = (0..sizes.len())
+        .map(|id| edge[id] || (periodic && sizes[id] == largest))
+        .collect();
+    (0..n)
+        .map(|i| {
+            if !free_surface[i] {
+                return false;
+            }
+            let c = coord(&pos[i]);
+            // The particle's cell and the 3^D - 1 around it.
+            (0..3usize.pow(D as u32)).any(|mut m| {
+                let mut d = c;
+                for a in 0..D {
+                    let v = c[a] as isize + (m % 3) as isize - 1;
+                    m /= 3;
+                    let v = if periodic {
+                        v.rem_euclid(dims[a] as isize)
+                    } else if v < 0 || v >= dims[a] as isize {
+                        return false;
+                    } else {
+                        v
+                    };
+                    d[a] = v as usize;
+                }
+                let k = index(&d);
+                !occupied[k] && open[label[k]]
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A lattice disc of radius `r` spacings with a hole of radius `hole` at its centre.
+    fn disc_with_hole(r: f64, hole: f64) -> Vec<Vector<2>> {
+        let m = r.ceil() as i64 + 1;
+        let mut pos = Vec::new();
+        for i in -m..m {
+            for j in -m..m {
+                let x = Vector::<2>::new(i as f64 + 0.5, j as f64 + 0.5);
+                if x.norm() < r && x.norm() >= hole {
+                    pos.push(x);
+                }
+            }
+        }
+        pos
+    }
+
+    #[test]
+    fn the_outer_row_faces_the_void_and_a_hole_does_not() {
+        let pos = disc_with_hole(12.0, 3.0);
+        // Flag the outer row and the hole's rim by distance.
+        let outer_row: Vec<bool> = pos.iter().map(|x| x.norm() > 11.0).collect();
+        let rim: Vec<bool> = pos.iter().map(|x| x.norm() < 4.0).collect();
+        let fs: Vec<bool> = outer_row.iter().zip(&rim).map(|(a, b)| *a || *b).collect();
+        let outer = outer_surface(&pos, &fs, 1.0, &Domain::Free);
+        assert!(outer_row.iter().zip(&outer).all(|(o, f)| !o || *f));
+        assert!(rim.iter().zip(&outer).all(|(r, f)| !r || !*f));
+    }
+
+    #[test]
+    fn in_a_periodic_box_the_largest_empty_region_is_the_outside() {
+        // A slab filling x, with a free surface at y = 0 and y = 10 in a box of height 30.
+        let mut pos = Vec::new();
+        for i in 0..20 {
+            for j in 0..10 {
+                if (i as f64 + 0.5 - 10.0).hypot(j as f64 + 0.5 - 5.0) >= 2.5 {
+                    pos.push(Vector::<2>::new(i as f64 + 0.5, j as f64 + 0.5));
+                }
+            }
+        }
+        let domain = Domain::Periodic {
+            min: Vector::<2>::zeros(),
+            max: Vector::<2>::new(20.0, 30.0),
+        };
+        let surface: Vec<bool> = pos.iter().map(|x| x[1] < 1.0 || x[1] > 9.0).collect();
+        let rim: Vec<bool> = pos
+            .iter()
+            .map(|x| (x[0] - 10.0).hypot(x[1] - 5.0) < 3.5)
+            .collect();
+        let fs: Vec<bool> = surface.iter().zip(&rim).map(|(a, b)| *a || *b).collect();
+        let outer = outer_surface(&pos, &fs, 1.0, &domain);
+        assert!(surface.iter().zip(&outer).all(|(s, f)| !s || *f));
+        assert!(rim.iter().zip(&outer).all(|(r, f)| !r || !*f));
+    }
+
+    #[test]
+    fn a_ball_with_a_hole_in_3d() {
+        let mut pos = Vec::new();
+        for i in -8i32..8 {
+            for j in -8i32..8 {
+                for k in -8i32..8 {
+                    let x = Vector::<3>::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5);
+                    if x.norm() < 7.5 && x.norm() >= 2.5 {
+                        pos.push(x);
+                    }
+                }
+            }
+        }
+        let shell: Vec<bool> = pos.iter().map(|x| x.norm() > 6.5).collect();
+        let rim: Vec<bool> = pos.iter().map(|x| x.norm() < 3.5).collect();
+        let fs: Vec<bool> = shell.iter().zip(&rim).map(|(a, b)| *a || *b).collect();
+        let outer = outer_surface(&pos, &fs, 1.0, &Domain::Free);
+        assert!(shell.iter().zip(&outer).all(|(s, f)| !s || *f));
+        assert!(rim.iter().zip(&outer).all(|(r, f)| !r || !*f));
+    }
+}
