@@ -65,14 +65,15 @@ impl Default for ShiftingParams {
 /// 9% of the amplitude; with 0 +1.5 / +1.7 / +2.6 / +1.6 / +1.1%, residuals 1-2%. Hence 0: the
 /// rows within the support of the outer surface are left as the flow moves them.
 ///
-/// Before the outer surface was told from holes, every factor below 1 let the paper's
-/// large-amplitude case (`cases/oscillating_droplet.toml`, R/dx = 20) blow up between t = 10 and
-/// 13 ms, or reach 0.8-2.6 m/s (the field's peak is 0.22 m/s): the strain at the drop's centre
+/// Before the outer surface was told from holes, the factors 0.125 and 0 let the paper's
+/// large-amplitude case (`cases/oscillating_droplet.toml`, R/dx = 20) blow up at t = 10.6 and
+/// 12.8 ms (0.25 held): the strain at the drop's centre
 /// opens a hole there, the free-surface test flags its rim, and with the rows around it barely
 /// shifted the hole grew until the surface-tension model reconstructed it as an interface.
 /// Keeping only the part of the shift tangential to the surface (as delta+-SPH and Khayyer et
-/// al.'s optimised shifting do) gave half periods within 0.6% for factors 0.125-0.5, and failed
-/// the same way then; it has not been re-tried since.
+/// al.'s optimised shifting do) gave half periods within 0.6% for factors 0.125-0.5, but then let
+/// that case blow up or reach 0.8-2.6 m/s (the field's peak is 0.22 m/s); it has not been
+/// re-tried since.
 #[allow(clippy::too_many_arguments)]
 pub fn shift_vectors<const D: usize>(
     nl: &NeighborList<D>,
