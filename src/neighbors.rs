@@ -128,8 +128,24 @@ impl<const D: usize> CellGrid<D> {
         grid
     }
 
+    /// Cells per direction.
+    pub(crate) fn dims(&self) -> [usize; D] {
+        self.dims
+    }
+
+    /// Whether the grid wraps (a periodic box).
+    pub(crate) fn is_periodic(&self) -> bool {
+        self.periodic.is_some()
+    }
+
+    /// Whether the cell of linear index `cell` holds a particle.
+    pub(crate) fn occupied(&self, cell: usize) -> bool {
+        self.cell_start[cell + 1] > self.cell_start[cell]
+    }
+
+    /// The cell coordinates of `x` (wrapped in a periodic box, clamped to the grid otherwise).
     #[inline]
-    fn cell_coords(&self, x: &Vector<D>) -> [usize; D] {
+    pub(crate) fn cell_coords(&self, x: &Vector<D>) -> [usize; D] {
         let mut c = [0usize; D];
         for a in 0..D {
             let k = ((x[a] - self.origin[a]) / self.cell_size).floor();
@@ -142,8 +158,9 @@ impl<const D: usize> CellGrid<D> {
         c
     }
 
+    /// The linear index of cell coordinates `c` (the first axis fastest).
     #[inline]
-    fn linear(&self, c: &[usize; D]) -> usize {
+    pub(crate) fn linear(&self, c: &[usize; D]) -> usize {
         let mut idx = 0;
         for a in (0..D).rev() {
             idx = idx * self.dims[a] + c[a];

@@ -94,17 +94,18 @@ pub fn shift_vectors<const D: usize>(
             if outer_surface[i] {
                 return Vector::<D>::zeros();
             }
-            let mut g = Vector::<D>::zeros();
+            let (mut g, mut near_surface) = (Vector::<D>::zeros(), false);
             for p in nl.of(i) {
                 let ratio = kernel.w(p.r()) / w_dx;
                 g += p.grad_w() * (1.0 + 0.2 * ratio * ratio * ratio * ratio);
+                near_surface |= outer_surface[p.j()];
             }
             let mut dr = g * (-params.coefficient * h * vel[i].norm() * dt * volume);
             let len = dr.norm();
             if len > cap {
                 dr *= cap / len;
             }
-            if nl.of(i).iter().any(|p| outer_surface[p.j()]) {
+            if near_surface {
                 dr *= params.surface_factor;
             }
             dr

@@ -6,7 +6,7 @@
 //! shift closes.
 
 use crate::Vector;
-use crate::neighbors::Domain;
+use crate::neighbors::{CellGrid, Domain};
 use std::collections::VecDeque;
 
 /// Cell size of the occupancy grid, in particle spacings: large enough that a disordered but
@@ -14,8 +14,8 @@ use std::collections::VecDeque;
 const CELL: f64 = 1.5;
 
 /// `free_surface[i]` and facing the outer void: an empty cell of the occupancy grid within one
-/// cell of the particle is connected, through empty cells, to the edge of the particles'
-/// bounding box (in a periodic box, to the largest empty region).
+/// cell of the particle is connected, through empty cells, to the grid's edge (beyond which is
+/// the void around the particles' bounding box), or in a periodic box to the largest empty region.
 pub fn outer_surface<const D: usize>(
     pos: &[Vector<D>],
     free_surface: &[bool],
@@ -26,40 +26,18 @@ pub fn outer_surface<const D: usize>(
     if n == 0 || !free_surface.contains(&true) {
         return vec![false; n];
     }
-    let cell = CELL * spacing;
-    let (origin, dims, size, periodic) = match domain {
-        Domain::Periodic { min, max } => {
-            let dims: [usize; D] =
-                std::array::from_fn(|a| (((max[a] - min[a]) / cell).floor() as usize).max(1));
-            let size = Vector::<D>::from_fn(|a, _| (max[a] - min[a]) / dims[a] as f64);
-            (*min, dims, size, true)
-        }
-        Domain::Free => {
-            let mut lo = pos[0];
-            let mut hi = pos[0];
-            for x in pos {
-                lo = lo.inf(x);
-                hi = hi.sup(x);
-            }
-            let origin = lo - Vector::<D>::repeat(2.0 * cell);
-            let dims: [usize; D] =
-                std::array::from_fn(|a| ((hi[a] - lo[a]) / cell).floor() as usize + 5);
-            (origin, dims, Vector::<D>::repeat(cell), false)
-        }
-    };
-    let strides: [usize; D] = std::array::from_fn(|a| dims[..a].iter().product());
+    let grid = CellGrid::with_domain(pos, CELL * spacing, domain);
+    let (dims, periodic) = (grid.dims(), grid.is_periodic());
     let cells: usize = dims.iter().product();
-    let coord = |x: &Vector<D>| -> [usize; D] {
-        std::array::from_fn(|a| {
-            let c = ((x[a] - origin[a]) / size[a]).floor() as isize;
-            if periodic {
-                c.rem_euclid(dims[a] as isize) as usize
-            } else {
-                c.clamp(0, dims[a] as isize - 1) as usize
-            }
-        })
+    // Coordinate `c + step` along axis `a`: wrapped, or `None` beyond the grid's edge.
+    let offset = |c: usize, step: isize, a: usize| -> Option<usize> {
+        let v = c as isize + step;
+        if periodic {
+            Some(v.rem_euclid(dims[a] as isize) as usize)
+        } else {
+            (0..dims[a] as isize).contains(&v).then_some(v as usize)
+        }
     };
-    let index = |c: &[usize; D]| -> usize { (0..D).map(|a| c[a] * strides[a]).sum() };
     let unpack = |mut k: usize| -> [usize; D] {
         std::array::from_fn(|a| {
             let c = k % dims[a];
@@ -67,36 +45,12 @@ pub fn outer_surface<const D: usize>(
             c
         })
     };
-    // The cells one step from `c` along each axis (wrapped, or cut at the grid's edge).
-    let neighbours = |c: [usize; D], out: &mut Vec<usize>| {
-        out.clear();
-        for a in 0..D {
-            for step in [-1isize, 1] {
-                let v = c[a] as isize + step;
-                let v = if periodic {
-                    v.rem_euclid(dims[a] as isize)
-                } else if v < 0 || v >= dims[a] as isize {
-                    continue;
-                } else {
-                    v
-                };
-                let mut d = c;
-                d[a] = v as usize;
-                out.push(index(&d));
-            }
-        }
-    };
-    let mut occupied = vec![false; cells];
-    for x in pos {
-        occupied[index(&coord(x))] = true;
-    }
-    // Label the empty regions; note which touch the box's edge and how large each is.
+    // Label the empty regions; note which touch the grid's edge and how large each is.
     let mut label = vec![usize::MAX; cells];
     let (mut edge, mut sizes) = (Vec::new(), Vec::new());
     let mut queue = VecDeque::new();
-    let mut next = Vec::with_capacity(2 * D);
     for start in 0..cells {
-        if occupied[start] || label[start] != usize::MAX {
+        if grid.occupied(start) || label[start] != usize::MAX {
             continue;
         }
         let id = sizes.len();
@@ -106,12 +60,19 @@ pub fn outer_surface<const D: usize>(
         while let Some(k) = queue.pop_front() {
             count += 1;
             let c = unpack(k);
-            touches |= !periodic && (0..D).any(|a| c[a] == 0 || c[a] + 1 == dims[a]);
-            neighbours(c, &mut next);
-            for &m in &next {
-                if !occupied[m] && label[m] == usize::MAX {
-                    label[m] = id;
-                    queue.push_back(m);
+            for a in 0..D {
+                for step in [-1, 1] {
+                    let Some(v) = offset(c[a], step, a) else {
+                        touches = true;
+                        continue;
+                    };
+                    let mut d = c;
+                    d[a] = v;
+                    let m = grid.linear(&d);
+                    if !grid.occupied(m) && label[m] == usize::MAX {
+                        label[m] = id;
+                        queue.push_back(m);
+                    }
                 }
             }
         }
@@ -127,24 +88,19 @@ pub fn outer_surface<const D: usize>(
             if !free_surface[i] {
                 return false;
             }
-            let c = coord(&pos[i]);
-            // The particle's cell and the 3^D - 1 around it.
+            let c = grid.cell_coords(&pos[i]);
+            // The particle's cell and the 3^D - 1 around it; beyond the grid's edge is the void.
             (0..3usize.pow(D as u32)).any(|mut m| {
                 let mut d = c;
                 for a in 0..D {
-                    let v = c[a] as isize + (m % 3) as isize - 1;
+                    match offset(c[a], (m % 3) as isize - 1, a) {
+                        Some(v) => d[a] = v,
+                        None => return true,
+                    }
                     m /= 3;
-                    let v = if periodic {
-                        v.rem_euclid(dims[a] as isize)
-                    } else if v < 0 || v >= dims[a] as isize {
-                        return false;
-                    } else {
-                        v
-                    };
-                    d[a] = v as usize;
                 }
-                let k = index(&d);
-                !occupied[k] && open[label[k]]
+                let k = grid.linear(&d);
+                !grid.occupied(k) && open[label[k]]
             })
         })
         .collect()
