@@ -139,14 +139,36 @@ pub struct SurfaceTensionSpec {
     pub eta: Option<NumberOr>,
     /// `chi`: `"auto"` or a number > 0.
     pub chi: Option<NumberOr>,
-    /// Fit solver: `"adaptive"` (default), `"global"` or `"local"`.
-    pub solver: Option<String>,
+    /// Fit solver.
+    pub solver: Option<SolverSpec>,
     /// Where curvature is evaluated: `"interface"` or `"particle"`.
     pub eval_at: Option<EvalAt>,
-    /// Data points: `"normal"` (triples along the normal) or `"grid"` (the paper's fine grid).
-    pub placement: Option<String>,
+    /// Where the data points of the fit are placed.
+    pub placement: Option<PlacementSpec>,
     /// Tangential spacing of the normal triples, in units of `dx`.
     pub tangential_spacing: Option<f64>,
+}
+
+/// `surface_tension.solver`: how the colour field's data points are fitted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverSpec {
+    /// Least-squares conics over shape-following patches (the default).
+    Adaptive,
+    /// One dense smoothing RBF fit of all data points (the paper's).
+    Global,
+    /// A partition of unity of smoothing RBF fits.
+    Local,
+}
+
+/// `surface_tension.placement`: where the data points of the fit are placed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlacementSpec {
+    /// Triples along the normal through the sampled contour (the default).
+    Normal,
+    /// The paper's grid, ten times finer than the particle spacing.
+    Grid,
 }
 
 /// A number, or a keyword such as `"auto"` or `"default"`.
@@ -662,14 +684,11 @@ impl CaseFile {
                 ));
             }
         };
-        match st.solver.as_deref() {
-            None | Some("adaptive") => {}
-            Some("global") => reconstruction.solver = SolverKind::Global,
-            Some("local") => reconstruction.solver = SolverKind::Local(LocalParams::default()),
-            Some(other) => {
-                return err(format!(
-                    "surface_tension.solver = \"{other}\": must be \"adaptive\", \"global\" or \"local\""
-                ));
+        match st.solver {
+            None | Some(SolverSpec::Adaptive) => {}
+            Some(SolverSpec::Global) => reconstruction.solver = SolverKind::Global,
+            Some(SolverSpec::Local) => {
+                reconstruction.solver = SolverKind::Local(LocalParams::default())
             }
         }
         if let Some(e) = st.eval_at {
@@ -679,8 +698,8 @@ impl CaseFile {
             Some(t) => in_range("surface_tension.tangential_spacing", t, 0.0, 4.0)?,
             None => 0.5,
         };
-        match st.placement.as_deref() {
-            None | Some("normal") => {
+        match st.placement {
+            None | Some(PlacementSpec::Normal) => {
                 if let Placement::Normal {
                     tangential_spacing, ..
                 } = &mut reconstruction.placement
@@ -688,12 +707,7 @@ impl CaseFile {
                     *tangential_spacing = tangential;
                 }
             }
-            Some("grid") => reconstruction.placement = Placement::Grid { refine: 10 },
-            Some(other) => {
-                return err(format!(
-                    "surface_tension.placement = \"{other}\": must be \"normal\" or \"grid\""
-                ));
-            }
+            Some(PlacementSpec::Grid) => reconstruction.placement = Placement::Grid { refine: 10 },
         }
         if self.surface_tension.model != ModelSpec::None && sigma == 0.0 {
             return err(

@@ -3,6 +3,16 @@
 //! The method is Andersson et al., "Modeling surface tension in SPH by interface reconstruction
 //! using radial basis functions"; the solver is the projection method of Cummins & Rudman (1999).
 //! Everything is generic over the spatial dimension `D`.
+//!
+//! The two entry points most programs need:
+//! - [`run_case_text`] runs a case given as TOML text (the format of `docs/case-files.md`), as
+//!   `meniscus run CASE.toml` does;
+//! - [`reconstruct`] reconstructs the interface of any point set: colour field, normal and
+//!   curvature per particle, as `meniscus reconstruct` does.
+//!
+//! Below them: [`case`] parses and checks case files, [`solver::Simulation`] is one time step
+//! at a time, [`interface`] is the reconstruction, [`surface_tension`] the force models, and
+//! [`validate`] the paper's studies, each against its analytic value.
 
 pub mod case;
 pub mod interface;
@@ -21,6 +31,9 @@ pub mod sph;
 pub mod surface_tension;
 pub mod validate;
 pub mod voids;
+
+pub use interface::{ReconstructionParams, reconstruct};
+pub use run::{RunOptions, run_case_text};
 
 /// A small fixed-size vector of `D` components.
 pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;

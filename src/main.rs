@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand};
 use meniscus::Vector;
 use meniscus::case;
 use meniscus::interface::{EvalAt, ReconstructionParams, SolverKind, reconstruct};
-use meniscus::run::{RunOptions, default_out_dir, run};
+use meniscus::run::{CaseRunError, RunOptions, default_out_dir, run_case_file};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -190,38 +190,21 @@ fn run_case(path: &Path, out: Option<PathBuf>, quiet: bool) -> Result<()> {
         quiet,
         frames: true,
     };
-    let summary = match file.dimension {
-        2 => {
-            let c = file.validate::<2>(&name)?;
-            if !quiet {
-                eprintln!(
-                    "{}: {} particles, 2D, to t = {:e} s",
-                    c.name,
-                    c.particles().len(),
-                    c.end_time
-                );
-            }
-            run(&c, &opts, |_, _| {})
+    let summary = match run_case_file(&file, &name, &opts) {
+        Ok(s) => s,
+        Err(CaseRunError::Case(e)) => bail!("{e}"),
+        Err(CaseRunError::Run(e)) => {
+            return Err(e).with_context(|| format!("running {}", path.display()));
         }
-        3 => {
-            let c = file.validate::<3>(&name)?;
-            if !quiet {
-                eprintln!(
-                    "{}: {} particles, 3D, to t = {:e} s",
-                    c.name,
-                    c.particles().len(),
-                    c.end_time
-                );
-            }
-            run(&c, &opts, |_, _| {})
-        }
-        d => bail!("{}: dimension = {d}: must be 2 or 3", path.display()),
-    }
-    .with_context(|| format!("running {}", path.display()))?;
+    };
     if !quiet {
         println!(
-            "done: {} steps to t = {:.4e} s in {:.1} s; {} frames",
-            summary.steps, summary.time, summary.wall_seconds, summary.frames
+            "done: {} steps to t = {:.4e} s in {:.1} s ({:.3e} s of wall time per simulated second); {} frames",
+            summary.steps,
+            summary.time,
+            summary.wall_seconds,
+            summary.wall_seconds / summary.time,
+            summary.frames
         );
         if let Some(s) = &summary.series {
             println!("frames: {} (open in ParaView)", s.display());

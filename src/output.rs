@@ -185,6 +185,37 @@ impl FrameSeries {
     }
 }
 
+/// One CSV cell. Counts are written as plain integers, so that pandas and polars read them as
+/// integers; floats in the shortest form that reads back to the same `f64`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Cell {
+    /// A count or an index.
+    Int(u64),
+    /// A measured quantity.
+    Float(f64),
+}
+
+impl From<usize> for Cell {
+    fn from(v: usize) -> Self {
+        Self::Int(v as u64)
+    }
+}
+
+impl From<f64> for Cell {
+    fn from(v: f64) -> Self {
+        Self::Float(v)
+    }
+}
+
+impl std::fmt::Display for Cell {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Int(v) => write!(f, "{v}"),
+            Self::Float(v) => write!(f, "{v:e}"),
+        }
+    }
+}
+
 /// A CSV file written row by row and flushed, so that a run that stops keeps its rows.
 pub struct CsvWriter {
     out: io::BufWriter<fs::File>,
@@ -198,9 +229,9 @@ impl CsvWriter {
         Ok(Self { out })
     }
 
-    /// Appends a row of numbers.
-    pub fn row(&mut self, values: &[f64]) -> io::Result<()> {
-        let line: Vec<String> = values.iter().map(|v| format!("{v:e}")).collect();
+    /// Appends a row.
+    pub fn row(&mut self, values: &[Cell]) -> io::Result<()> {
+        let line: Vec<String> = values.iter().map(Cell::to_string).collect();
         writeln!(self.out, "{}", line.join(","))
     }
 
@@ -211,7 +242,7 @@ impl CsvWriter {
 }
 
 /// Writes a table of rows under a header.
-pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<f64>]) -> io::Result<()> {
+pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<Cell>]) -> io::Result<()> {
     let mut w = CsvWriter::create(path, header)?;
     for r in rows {
         w.row(r)?;

@@ -1,6 +1,6 @@
 //! Running a case: the time loop with frames, diagnostics and a progress bar.
 
-use crate::case::Case;
+use crate::case::{self, Case, CaseError, CaseFile};
 use crate::output::{CsvWriter, FrameSeries};
 use crate::solver::{SimError, Simulation, StepInfo};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -50,6 +50,86 @@ pub enum RunError {
         frames: usize,
         dir: String,
     },
+}
+
+/// A case that could not be run: a bad case, or a run that could not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum CaseRunError {
+    #[error("{0}")]
+    Case(#[from] CaseError),
+    #[error("{0}")]
+    Run(#[from] RunError),
+}
+
+/// Runs a case given as TOML text (the case-file format of `docs/case-files.md`) to its end
+/// time, in the dimension the text names. `name` names the frames unless the text does.
+///
+/// A drop of 700 particles for a few steps, without frames:
+///
+/// ```
+/// use meniscus::{RunOptions, run_case_text};
+///
+/// let case = r#"
+/// dimension = 2
+/// [fluid]
+/// density = 1000.0
+/// viscosity = 0.1
+/// surface_tension = 0.05
+/// [particles]
+/// spacing = 1e-4
+/// shape = { kind = "circle", center = [0.0, 0.0], radius = 1.5e-3 }
+/// [surface_tension]
+/// model = "rbf"
+/// [time]
+/// end = 2e-5
+/// "#;
+/// let out = std::env::temp_dir().join("meniscus_doc_run");
+/// let opts = RunOptions { out_dir: out, quiet: true, frames: false };
+/// let summary = run_case_text(case, "drop", &opts)?;
+/// assert!(summary.steps > 0 && (summary.time - 2e-5).abs() < 1e-12);
+/// assert!(summary.diagnostics.exists());
+/// // a bad case is one line naming the field
+/// let bad = case.replace("density = 1000.0", "density = -1.0");
+/// let e = run_case_text(&bad, "drop", &opts).unwrap_err();
+/// assert_eq!(e.to_string(), "fluid.density = -1: must be a finite number > 0");
+/// # Ok::<(), meniscus::run::CaseRunError>(())
+/// ```
+pub fn run_case_text(
+    text: &str,
+    name: &str,
+    opts: &RunOptions,
+) -> Result<RunSummary, CaseRunError> {
+    run_case_file(&case::parse(text)?, name, opts)
+}
+
+/// Validates a parsed case file in its own dimension and runs it; unless `opts.quiet`, says on
+/// standard error what it runs.
+pub fn run_case_file(
+    file: &CaseFile,
+    name: &str,
+    opts: &RunOptions,
+) -> Result<RunSummary, CaseRunError> {
+    fn go<const D: usize>(
+        file: &CaseFile,
+        name: &str,
+        opts: &RunOptions,
+    ) -> Result<RunSummary, CaseRunError> {
+        let c = file.validate::<D>(name)?;
+        if !opts.quiet {
+            eprintln!(
+                "{}: {} particles, {D}D, to t = {:e} s",
+                c.name,
+                c.particles().len(),
+                c.end_time
+            );
+        }
+        Ok(run(&c, opts, |_, _| {})?)
+    }
+    match file.dimension {
+        2 => go::<2>(file, name, opts),
+        3 => go::<3>(file, name, opts),
+        d => Err(CaseError(format!("dimension = {d}: must be 2 or 3")).into()),
+    }
 }
 
 /// The columns of `diagnostics.csv`.
@@ -131,16 +211,16 @@ pub fn run_simulation<const D: usize>(
         let p = &sim.particles;
         let max_st = p.surface_accel.iter().map(|a| a.norm()).fold(0.0, f64::max);
         csv.row(&[
-            sim.step_count as f64,
-            sim.time,
-            info.dt,
-            p.kinetic_energy(),
-            p.max_speed(),
-            sim.center_pressure(r_center),
-            info.poisson.iterations as f64,
-            info.poisson.relative_residual,
-            info.n_free_surface as f64,
-            max_st,
+            sim.step_count.into(),
+            sim.time.into(),
+            info.dt.into(),
+            p.kinetic_energy().into(),
+            p.max_speed().into(),
+            sim.center_pressure(r_center).into(),
+            info.poisson.iterations.into(),
+            info.poisson.relative_residual.into(),
+            info.n_free_surface.into(),
+            max_st.into(),
         ])?;
         observe(sim, &info);
         if write_frames && sim.time >= next_frame - eps {

@@ -84,7 +84,7 @@ pub fn pressure_gradient<const D: usize>(
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ViscousForm {
-    /// Morris, Fox & Zhu (1997), the paper's Eq. (7) (see [`viscous_acceleration`]).
+    /// Morris, Fox & Zhu (1997), the paper's viscous term (Section II) (see [`viscous_acceleration`]).
     #[default]
     Morris,
     /// Monaghan & Gingold (1983) / Monaghan (2005): `sum_j 2 (D + 2) nu m/rho (v_ij . r_ij)

@@ -39,7 +39,7 @@ const COARSE: usize = 4;
 pub const COLOUR_MARGIN: f64 = 0.25;
 
 /// Samples `f` on the `ny x nx` grid of nodes `lo + (i, j) * spacing` for [`marching_squares`],
-/// evaluating it only near the level set: first on a grid [`COARSE`] times coarser, then at the
+/// evaluating it only near the level set: first on a grid `COARSE` (4) times coarser, then at the
 /// fine nodes of the coarse cells whose corner values come within `margin` of `level`. Elsewhere
 /// the fine values are the bilinear interpolation of the coarse corners, which all lie on one
 /// side of `level` by more than `margin`, so no contour appears there. `margin` must bound how

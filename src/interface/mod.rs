@@ -303,7 +303,32 @@ fn check(
     }
 }
 
-/// Reconstructs the interface of the particle set `positions` (one phase, colour 1, in vacuum).
+/// Reconstructs the interface of the particle set `positions` (one phase, colour 1, in vacuum):
+/// the SPH colour field `C_sph` (paper Section IV-A), its data points near the `C_I` contour,
+/// the smoothing fit `C_rbf` (Eq. 3 and Section III-B, or the adaptive conics), and the normal
+/// and total curvature of its level set (Eq. 4) at every band particle.
+///
+/// A lattice disc of radius 20 spacings; the curvature is `1/R` on a circle:
+///
+/// ```
+/// use meniscus::{Vector, reconstruct, ReconstructionParams};
+///
+/// let (dx, r) = (1e-4, 2e-3);
+/// let n = (r / dx) as i32 + 1;
+/// let disc: Vec<Vector<2>> = (-n..n)
+///     .flat_map(|i| (-n..n).map(move |j| Vector::<2>::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx)))
+///     .filter(|x| x.norm() < r)
+///     .collect();
+/// let rec = reconstruct(&disc, &ReconstructionParams::new(dx))?;
+/// let band: Vec<f64> = (0..disc.len()).filter(|&i| rec.in_band[i]).map(|i| rec.kappa[i]).collect();
+/// let mean = band.iter().sum::<f64>() / band.len() as f64;
+/// assert!((mean * r - 1.0).abs() < 0.01, "kappa R = {}", mean * r);
+/// // the outward normal: along +x at the particle nearest (R, 0)
+/// let edge = Vector::<2>::new(r, 0.0);
+/// let i = (0..disc.len()).min_by(|&a, &b| (disc[a] - edge).norm().total_cmp(&(disc[b] - edge).norm())).unwrap();
+/// assert!(rec.in_band[i] && rec.normal[i][0] > 0.99);
+/// # Ok::<(), meniscus::interface::InterfaceError>(())
+/// ```
 pub fn reconstruct<const D: usize>(
     positions: &[Vector<D>],
     params: &ReconstructionParams,

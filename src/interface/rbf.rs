@@ -10,7 +10,8 @@
 //! so the same function is obtained in input units with
 //! `rho_input = rho_scaled * dx^3`, `lambda_input = lambda_scaled / dx^3`, and the linear
 //! part unchanged as a function. `scipy.interpolate.RBFInterpolator(points, values,
-//! kernel="cubic", degree=1, smoothing=rho_input)` reproduces the fit: scipy's `"cubic"` kernel is
+//! kernel="cubic", degree=2, smoothing=rho_input)` (the quadratic tail of
+//! [`super::DEFAULT_POLY_DEGREE`]; `degree=1` with `poly_degree = 1`) reproduces the fit: scipy's `"cubic"` kernel is
 //! `+r^3` (scipy negates only `linear` and `quintic`, so that each kernel is conditionally
 //! positive definite with its sign; `r^3` is conditionally positive definite of order 2 as it
 //! stands), its default `epsilon = 1` does not rescale a polyharmonic kernel, and it adds
