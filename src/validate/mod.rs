@@ -1,0 +1,114 @@
+//! The paper's test cases as functions that run the solver and return compared numbers, figures
+//! and a report (`meniscus validate`).
+//!
+//! Each study sets what the solver gives beside the analytic value it should approach (the
+//! Laplace jump `sigma / R`, the damped mode-2 period, zero spurious velocity, ...), one [`Row`] of
+//! `summary.csv` per number, so that one command says how far the method is from theory and a
+//! change that moves a number shows in the file. A study has its own file; what several share
+//! stays here (the rows, the options, the fluid of the static drops) or in [`fit`] and [`report`].
+
+pub mod currents;
+pub mod fit;
+pub mod laplace;
+pub mod mode2;
+pub mod oscillation;
+pub mod report;
+pub mod smoothing;
+pub mod square;
+pub mod theory;
+pub mod timestep;
+
+pub use currents::currents;
+pub use fit::{PeriodFit, fit_damped_sine, log_log_slope};
+pub use laplace::laplace;
+pub use mode2::{ReleasedDrop, mode2_stiffness, released_drop};
+pub use oscillation::{
+    MAX_FIT_RESIDUAL, MAX_LINEAR_AMPLITUDE, OSC_DENSITY, OSC_R0, OSC_RADIUS, OSC_SIGMAS,
+    OSC_U0_REF, OSC_VISCOSITY, OscillationSpec, OscillationTrace, oscillation, run_oscillation,
+};
+pub use report::write_summary;
+pub use smoothing::smoothing;
+pub use square::square;
+pub use theory::{damped_period, oscillation_gamma, oscillation_omega};
+pub use timestep::{TIMESTEP_MULTIPLES, TIMESTEP_SIGMA, TIMESTEP_U0, capillary_time, timestep};
+
+use crate::case::{self, Case};
+use crate::run::RunOptions;
+use std::path::{Path, PathBuf};
+
+/// One compared number of `summary.csv`.
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub study: String,
+    pub model: String,
+    pub case: String,
+    /// `R / dx`.
+    pub resolution: f64,
+    pub quantity: String,
+    pub simulated: f64,
+    /// The analytic value (NaN where there is none, e.g. spurious currents, ideally zero).
+    pub analytic: f64,
+}
+
+impl Row {
+    /// `|simulated - analytic| / |analytic|` (NaN without an analytic value).
+    pub fn rel_error(&self) -> f64 {
+        if self.analytic == 0.0 {
+            return f64::NAN;
+        }
+        (self.simulated - self.analytic).abs() / self.analytic.abs()
+    }
+}
+
+/// What a study produced.
+#[derive(Default)]
+pub struct StudyOutput {
+    pub rows: Vec<Row>,
+    /// Markdown for the report.
+    pub report: String,
+    /// Figures written.
+    pub figures: Vec<PathBuf>,
+}
+
+/// Options of the studies.
+#[derive(Clone, Debug)]
+pub struct ValidateOptions {
+    pub out_dir: PathBuf,
+    /// Reduced resolution, for a run of minutes.
+    pub quick: bool,
+}
+
+const MODELS: [&str; 2] = ["rbf", "morris"];
+
+/// The paper's surface-tension fluid (rho = 1000, sigma = 0.05) with `viscosity` and `model`,
+/// particles `dx` apart filling `shape` (a case file's inline table), run to `end`: the case of
+/// the square-droplet, Laplace and currents studies, and of the tests and benches.
+pub fn drop_case(model: &str, shape: &str, dx: f64, end: f64, viscosity: f64) -> Case<2> {
+    let text = format!(
+        r#"
+dimension = 2
+[fluid]
+density = 1000.0
+viscosity = {viscosity:e}
+surface_tension = 0.05
+[particles]
+spacing = {dx:e}
+shape = {shape}
+[surface_tension]
+model = "{model}"
+[time]
+end = {end:e}
+"#
+    );
+    case::parse(&text)
+        .and_then(|c| c.validate::<2>("validate"))
+        .expect("the validation cases are valid")
+}
+
+fn quiet(dir: &Path) -> RunOptions {
+    RunOptions {
+        out_dir: dir.to_path_buf(),
+        quiet: true,
+        frames: false,
+    }
+}
