@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// mimalloc keeps freed pages for reuse: with the system allocator the step's large buffers were
+/// mimalloc keeps freed pages for reuse: with the system allocator the step's large buffers are
 /// handed back to the kernel and faulted in again every step, about a tenth of a step at 40k
 /// particles (`cargo bench --bench step`: 99 ms against 82 ms with the allocator's trim tuned).
 #[global_allocator]

@@ -459,9 +459,9 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The sum of per-block partial sums, added in block order. Rayon's own `sum` adds the partials
-/// in an order that depends on which thread stole which half, so the last bits of every CG
-/// scalar changed from run to run, and a run was not reproducible: on a drop that is sensitive
-/// to round-off (the oscillation test at R/dx 10) the measured period came out 1.4% or 8.0%.
+/// in an order that depends on which thread stole which half, so with it the last bits of every
+/// CG scalar change from run to run, and a run is not reproducible: on a drop that is sensitive
+/// to round-off (the oscillation test at R/dx 10) the measured period comes out 1.4% or 8.0%.
 pub(crate) fn ordered_sum<I>(partials: I) -> f64
 where
     I: IndexedParallelIterator<Item = f64>,

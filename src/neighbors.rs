@@ -259,7 +259,8 @@ impl<const D: usize> CellGrid<D> {
 ///
 /// 16 bytes in 2D: every SPH loop of a step streams the whole list, and those loops are
 /// memory-bound (about 8 GB/s on the 2-core machine), so the pair is stored in single precision
-/// and `|rij|` and `grad W` are derived on use (the list was 56 bytes a pair, then 32).
+/// and `|rij|` and `grad W` are derived on use (the same fields in double precision take 32
+/// bytes a pair, and 56 with `|rij|` and `grad W` stored as well).
 /// Single precision costs nothing the method can see: its relative error, 6e-8, is four orders
 /// below the discretisation error of any SPH sum, and the exact antisymmetry of `grad W` that
 /// momentum conservation rests on survives it (`x_j - x_i` is exactly `-(x_i - x_j)`, and both
@@ -419,7 +420,7 @@ impl<const D: usize> NeighborList<D> {
     }
 
     /// As [`NeighborList::build`], reusing this list's buffers (a list is megabytes at 40k
-    /// particles; allocated afresh every step, its pages were faulted in again each time) and,
+    /// particles; allocated afresh every step, its pages would be faulted in again each time) and,
     /// while they are valid, its Verlet candidates.
     pub fn rebuild(&mut self, positions: &[Vector<D>], kernel: &impl Kernel, domain: &Domain<D>) {
         let support = kernel.support();

@@ -37,15 +37,15 @@ pub fn default_surface_threshold(dim: usize) -> f64 {
 /// discrete balance with a uniform pressure. The Cummins-Rudman Laplacian of the projection,
 /// though, is not the divergence of this gradient where the kernel is cut, so a pressure solved
 /// with `p = 0` (or any fixed value) on the free surface does not find that balance: the two outer
-/// rows of a drop at rest were left with a net acceleration of 40% of `sigma / (rho R dx)`.
+/// rows of a drop at rest are left with a net acceleration of 40% of `sigma / (rho R dx)`.
 /// The solver therefore takes `p_s` out of the solve: `v** = v* - dt grad p_s / rho` and
 /// `lap q = rho div v** / dt` with `q = 0` on the free surface, `p = p_s + q`. For the known part of
 /// the pressure the projection is exact (the Laplacian of `p_s` is the divergence of its
 /// gradient); the solve handles only the remainder. Measured on a lattice drop at rest, R/dx = 10,
-/// sigma = 0.2, one step from rest: kinetic energy 8.8e-8 J/m before, 8.4e-9 after; RMS radial
-/// acceleration on the outer and second rows 35 and 33 m/s^2 before, 2.7 and 4.1 after (the
-/// tangential part, from the RBF normal against the direction of `grad C_sph`, 10 and 8 before,
-/// 14 and 4 after).
+/// sigma = 0.2, one step from rest: kinetic energy 8.8e-8 J/m without `p_s` (`p = 0` on the free
+/// surface), 8.4e-9 with it; RMS radial acceleration on the outer and second rows 35 and
+/// 33 m/s^2 without, 2.7 and 4.1 with (the tangential part, from the RBF normal against the
+/// direction of `grad C_sph`, 10 and 8 without, 14 and 4 with).
 ///
 /// Writes `p_s` into `out` and returns `true`; with no jump anywhere, zeros and `false`.
 pub fn surface_pressure(jump: &[f64], out: &mut Vec<f64>) -> bool {
@@ -482,8 +482,8 @@ fn pcg_with(
     let mut rz = dot(r, z);
     let mut it = 0;
     // Three fused passes per iteration (q = A p with p.q; the x, r, z updates with r.z and r.r;
-    // the p update) instead of nine separate ones: at 40k particles rayon's fork-join per pass
-    // was a third of the iteration.
+    // the p update) instead of nine separate ones: with nine, rayon's fork-join per pass is a
+    // third of the iteration at 40k particles.
     while rnorm > tolerance * bnorm && it < max_iterations {
         let pq = a.a.apply_dot(p, q);
         let alpha = rz / pq;

@@ -60,11 +60,11 @@ impl Default for ShiftingParams {
 /// vanishes at a stagnation point, and the lattice that a strain pulls open there (the centre of
 /// an oscillating drop) is never closed. The opening's rim is then the interior particle with
 /// the largest kernel deficiency (`|sum_j V grad W_ij| h` = 0.40-0.46, against at most 0.36 for
-/// the rows below the free surface), and it seeded an odd-even pressure mode (the pressure
-/// flipping sign and doubling every step, the kinetic energy to 1.68 times its initial value for
-/// ten steps) in the timestep study's run without surface tension (R/dx = 20, mu = 0.02, U0 =
-/// 0.1, fixed step 5.2e-5 s, step 1078). With `f` = 0.25 the centre stays closed but another
-/// spike came at step 772 (0.13 m/s against 0.036); with 0.5 and 1 none in 1800 steps. With
+/// the rows below the free surface), and with `f` = 0 it seeds an odd-even pressure mode (the
+/// pressure flipping sign and doubling every step, the kinetic energy to 1.68 times its initial
+/// value for ten steps) in the timestep study's run without surface tension (R/dx = 20, mu = 0.02,
+/// U0 = 0.1, fixed step 5.2e-5 s, step 1078). With `f` = 0.25 the centre stays closed but another
+/// spike comes at step 772 (0.13 m/s against 0.036); with 0.5 and 1 none in 1800 steps. With
 /// 0.5 the oscillation study's R/dx = 20 periods are +1.5 / +1.8 / +2.5 / +1.9 / +2.2% (without
 /// the floor +1.5 / +1.7 / +2.6 / +1.6 / +1.1%), the R/dx = 10 period 0.8% (1.4%), and the
 /// Taylor-Green decay rate at A = 2 is 5.5% high (33%): its saddle points are stagnation points.
@@ -76,25 +76,26 @@ impl Default for ShiftingParams {
 /// There the shift is scaled by `surface_factor`. A hole inside the fluid is a lattice defect,
 /// not a surface: its rim is shifted in full, which closes it.
 ///
-/// Measured on a drop strained into the mode-2 shape (eps = 0.03) and released from rest, R/dx =
-/// 20, sigma = 0.2, mu = 0.02 (`validate::released_drop`, the half period against linear theory;
-/// no shifting at all: +0.4%), by the factor within the support: 1: +6.7%; 0.5: +2.8%; 0.25:
-/// +0.2%; 0.125: -0.5%; 0: -0.3%. The small-amplitude run of the oscillation study at R/dx = 10
-/// (its period fit): 1: -1.7%; 0.5: +1.4%; 0.25: +9.1%, the fit's residual 22% of the amplitude
-/// (the third half period stretched); 0.125: +0.1%; 0: +1.4%. The study's five runs at R/dx =
-/// 20 (sigma = 0.0125 ... 0.2): with 0.125 +1.1 / +0.7 / +2.6 / +3.1 / -1.6%, fit residuals up to
-/// 9% of the amplitude; with 0 +1.5 / +1.7 / +2.6 / +1.6 / +1.1%, residuals 1-2%. Hence 0: the
-/// rows within the support of the outer surface are left as the flow moves them.
+/// Measured with `speed_floor = 0` on a drop strained into the mode-2 shape (eps = 0.03) and
+/// released from rest, R/dx = 20, sigma = 0.2, mu = 0.02 (`validate::released_drop`, the half
+/// period against linear theory; no shifting at all: +0.4%), by the factor within the support:
+/// 1: +6.7%; 0.5: +2.8%; 0.25: +0.2%; 0.125: -0.5%; 0: -0.3%. The small-amplitude run of the
+/// oscillation study at R/dx = 10 (its period fit): 1: -1.7%; 0.5: +1.4%; 0.25: +9.1%, the fit's
+/// residual 22% of the amplitude (the third half period stretched); 0.125: +0.1%; 0: +1.4%. The
+/// study's five runs at R/dx = 20 (sigma = 0.0125 ... 0.2): with 0.125 +1.1 / +0.7 / +2.6 /
+/// +3.1 / -1.6%, fit residuals up to 9% of the amplitude; with 0 +1.5 / +1.7 / +2.6 / +1.6 /
+/// +1.1%, residuals 1-2%. Hence 0: the rows within the support of the outer surface are left as
+/// the flow moves them.
 ///
-/// Before the outer surface was told from holes, the factors 0.125 and 0 let the paper's
-/// large-amplitude case (`cases/oscillating_droplet.toml`, R/dx = 20) blow up at t = 10.6 and
-/// 12.8 ms (0.25 held): the strain at the drop's centre
+/// With a hole's rim treated as outer surface (every free-surface particle unshifted), the
+/// factors 0.125 and 0 let the paper's large-amplitude case (`cases/oscillating_droplet.toml`,
+/// R/dx = 20) blow up at t = 10.6 and 12.8 ms (0.25 holds): the strain at the drop's centre
 /// opens a hole there, the free-surface test flags its rim, and with the rows around it barely
-/// shifted the hole grew until the surface-tension model reconstructed it as an interface.
+/// shifted the hole grows until the surface-tension model reconstructs it as an interface.
 /// Keeping only the part of the shift tangential to the surface (as delta+-SPH and Khayyer et
-/// al.'s optimised shifting do) gave half periods within 0.6% for factors 0.125-0.5, but then let
-/// that case blow up or reach 0.8-2.6 m/s (the field's peak is 0.22 m/s); it has not been
-/// re-tried since.
+/// al.'s optimised shifting do), with the rims treated as outer surface, gives half periods
+/// within 0.6% for factors 0.125-0.5, but lets that case blow up or reach 0.8-2.6 m/s (the
+/// field's peak is 0.22 m/s); with holes told from the outer surface it is not measured.
 #[allow(clippy::too_many_arguments)]
 pub fn shift_vectors<const D: usize>(
     nl: &NeighborList<D>,

@@ -26,18 +26,17 @@ fn period_error(label: &str, spec: &OscillationSpec) -> f64 {
     err
 }
 
-/// The low-resolution check: a small-amplitude run of the linear study, R/dx = 10,
+/// The low-resolution check: a small-amplitude run of the linear study, R/dx = 10,
 /// sigma = 0.2, mu = 0.02 (gamma/omega = 0.03), U0 = 0.1 (amplitude 3% of R), within 5% of
-/// linear theory. Measured 0.8% (1.4% before the shift's speed floor, 1.7% while the rows below
-/// the surface were shifted at full strength; 6.3% with the band threshold at 0.05, when a
-/// strained band made the force 7% too stiff at this resolution, see
-/// `mode2_stiffness_matches_linear_theory`; 28.9% before the surface pressure was taken out of
-/// the pressure solve).
+/// linear theory. Measured 0.8%. With `speed_floor = 0`, 1.4%; with `surface_factor = 1` as
+/// well (the rows below the surface shifted at full strength), 1.7%; with the band threshold at
+/// 0.05 too, 6.3%, a strained band making the force 7% too stiff at this resolution (see
+/// `mode2_stiffness_matches_linear_theory`); and with `surface_pressure = false` on top, 28.9%.
 ///
 /// The paper's own case (U0 = 0.6, mu = 0.1) is not checked against linear theory here: it
-/// deforms the drop to 0.42 R, where the period is longer than the linear one (8.9% at R/dx 10).
-/// It measured 2.3% only while the too-stiff force made up for that; `meniscus validate
-/// oscillation` reports it beside the linear study.
+/// deforms the drop to 0.41 R, where the period is longer than the linear one (7.8% at R/dx 10).
+/// With the band threshold at 0.05 it measures 2.3%, only because the too-stiff force makes up
+/// for that; `meniscus validate oscillation` reports it beside the linear study.
 #[test]
 fn rbf_small_amplitude_period_at_low_viscosity_is_within_5_percent() {
     let spec = OscillationSpec::linear("rbf", 0.2, 10.0, 2.25);
@@ -47,10 +46,10 @@ fn rbf_small_amplitude_period_at_low_viscosity_is_within_5_percent() {
 
 /// The oscillation runs' drop, given no initial velocity, keeps its shape: mode-2 deformation
 /// `mean(x^2 - y^2) / R^2` below 0.005 over the run. Measured at R/dx = 10, mu = 0.02,
-/// sigma = 0.2: 0.0001 (0.0017 while the rows below the surface were shifted at full
-/// strength, see `shifting::shift_vectors`). It was 0.0092 with the band threshold at 0.05 and
-/// 0.0134 before the surface pressure was taken out of the pressure solve: spurious currents that
-/// this viscosity does not damp fed a mode-2 oscillation of their own.
+/// sigma = 0.2: 0.0001. With `surface_factor = 1` (the rows below the surface shifted at full
+/// strength, see `shifting::shift_vectors`) and `speed_floor = 0`, 0.0017; with the band
+/// threshold at 0.05 as well, 0.0092, and with `surface_pressure = false` on top, 0.0134:
+/// spurious currents that this viscosity does not damp feed a mode-2 oscillation of their own.
 #[test]
 fn drop_at_rest_keeps_its_shape_at_low_viscosity() {
     let mut spec = OscillationSpec::linear("rbf", 0.2, 10.0, 2.25);
@@ -64,12 +63,12 @@ fn drop_at_rest_keeps_its_shape_at_low_viscosity() {
     assert!(a < 0.005, "deformation {a}");
 }
 
-/// The period target at its resolution, R/dx = 20, on the cleanest period there is: the
+/// The period target at the paper's resolution, R/dx = 20, on the cleanest period there is: the
 /// drop strained into the mode-2 shape (eps = 0.03) and released from rest, sigma = 0.2,
 /// mu = 0.02; the half period between the deformation's first two zero crossings within 3% of
-/// `pi / sqrt(omega^2 - gamma^2)`. Measured -0.4% (-0.3% before the shift's speed floor). It
-/// was +6.7% while the rows below the free surface were shifted at full strength, outward into
-/// the surface (see `shifting::shift_vectors`).
+/// `pi / sqrt(omega^2 - gamma^2)`. Measured -0.4% (-0.3% with `speed_floor = 0`). With
+/// `surface_factor = 1` as well, the rows below the free surface shifted at full strength,
+/// outward into the surface, it is +6.7% (see `shifting::shift_vectors`).
 #[test]
 fn rbf_released_drop_half_period_at_r_over_dx_20_is_within_3_percent() {
     let rd = meniscus::validate::released_drop("rbf", 0.2, 20.0, 0.03).expect("the run holds");
@@ -89,9 +88,10 @@ fn rbf_released_drop_half_period_at_r_over_dx_20_is_within_3_percent() {
 
 /// The paper's own case (`cases/oscillating_droplet.toml`: U0 = 0.6, R/dx = 20, shifting on)
 /// holds through the time when the strain at the drop's centre opens a hole, t = 10-13 ms, and
-/// after. While the hole's rim was treated as the outer surface, its neighbours were barely
-/// shifted, the hole grew, and the run blew up at t = 10.6 ms (or reached 0.8-2.6 m/s). The
-/// field's peak is 0.22 m/s; measured here at most 0.217 m/s.
+/// after. With the hole's rim treated as the outer surface its neighbours are barely shifted,
+/// the hole grows, and the run blows up at t = 10.6-12.8 ms (or reaches 0.8-2.6 m/s with the
+/// shift kept tangential to the surface; see `shifting::shift_vectors`). The field's peak is
+/// 0.22 m/s; measured here at most 0.217 m/s.
 #[test]
 fn paper_case_holds_through_the_hole_at_the_centre() {
     let root = env!("CARGO_MANIFEST_DIR");

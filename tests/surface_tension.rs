@@ -39,8 +39,9 @@ fn jump<const D: usize>(case: &case::Case<D>, name: &str) -> (f64, f64) {
     (samples.iter().sum::<f64>() / samples.len() as f64, analytic)
 }
 
-/// The low-resolution check, R/dx = 10: within 5% (measured 2.8%; 4.1% before the
-/// surface pressure was taken out of the pressure solve, `projection::surface_pressure`).
+/// The low-resolution check, R/dx = 10: within 5% (measured 3.4%; with the band threshold at
+/// 0.05, 2.8%, and with `surface_pressure = false` as well, the whole pressure solved with `p = 0`
+/// on the free surface, 4.1%; see `projection::surface_pressure`).
 #[test]
 fn rbf_laplace_jump_at_r_over_dx_10_is_within_5_percent() {
     let (p, expect) = laplace("rbf", 10.0);
@@ -54,8 +55,8 @@ fn rbf_laplace_jump_at_r_over_dx_10_is_within_5_percent() {
     assert!(err < 0.05, "rbf jump {p} vs {expect}");
 }
 
-/// The validation target at the paper's resolution, R/dx = 20: within 2% (measured 1.32%; 1.94%
-/// before the surface pressure was taken out of the pressure solve).
+/// The validation target at the paper's resolution, R/dx = 20: within 2% (measured 1.62%; with
+/// the band threshold at 0.05, 1.32%, and with `surface_pressure = false` as well, 1.94%).
 #[test]
 fn rbf_laplace_jump_at_r_over_dx_20_is_within_2_percent() {
     let (p, expect) = laplace("rbf", 20.0);
@@ -81,11 +82,12 @@ fn square_final_over_peak(model: &str, end: f64) -> f64 {
     last / peak
 }
 
-/// The target: the square droplet's kinetic energy decays below 1e-3 of its peak.
-/// Measured at t = 20 ms (almost three viscous-capillary times `mu R / sigma`): rbf 9.46e-4, on a
-/// floor that holds at 9.1e-4 to 9.4e-4 from 18 ms to 40 ms. Before the surface pressure was
-/// taken out of the pressure solve it was 1.08e-3, wandering between 1.1e-3 and 2.7e-3 over the
-/// same span. (Morris, not asserted here, gives 2.8e-5: `meniscus validate square` compares them.)
+/// The target: the square droplet's kinetic energy decays below 1e-3 of its peak.
+/// Measured at t = 20 ms (almost three viscous-capillary times `mu R / sigma`): rbf 3.76e-4, and
+/// still falling (4.1e-4 at 18 ms, 1.9e-4 at 40 ms). With the band threshold at 0.05 it is
+/// 9.46e-4, on a floor that holds at 9.1e-4 to 9.4e-4 from 18 ms to 40 ms; with
+/// `surface_pressure = false` as well, 1.08e-3, wandering between 1.1e-3 and 2.7e-3 over the same
+/// span. (Morris, not asserted here, gives 3.4e-6: `meniscus validate square` compares them.)
 #[test]
 fn square_droplet_kinetic_energy_decays_below_1e_3_of_its_peak() {
     let rbf = square_final_over_peak("rbf", 0.02);
@@ -96,7 +98,7 @@ fn square_droplet_kinetic_energy_decays_below_1e_3_of_its_peak() {
 /// The discrete force balance has linear theory's mode-2 stiffness: one step from rest of a drop
 /// strained into the mode-2 shape, the acceleration's generalised force over `omega^2 a`
 /// (`validate::mode2_stiffness`), within 2% at R/dx = 20. Measured 0.998 (R/dx 10 / 30: 0.976 /
-/// 0.998); with the band threshold at 0.05 it was 1.110 (1.071 / 1.114), which made every
+/// 0.998); with the band threshold at 0.05 it is 1.110 (1.071 / 1.114), which makes every
 /// period of the oscillation study at R/dx = 20 short by 2.3-3.8%.
 #[test]
 fn mode2_stiffness_matches_linear_theory() {

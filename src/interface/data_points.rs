@@ -28,8 +28,8 @@ pub enum Placement {
     },
 }
 
-/// Default: tangential spacing 1 dx, offset 0.5 dx, off-contour values `C_I -+ offset dx g0`. The
-/// offset was 0.1 dx; at 0.5 dx the linear colour profile the off points impose reaches half a
+/// Default: tangential spacing 1 dx, offset 0.5 dx, off-contour values `C_I -+ offset dx g0`. At
+/// 0.5 dx rather than 0.1 dx the linear colour profile the off points impose reaches half a
 /// spacing either side, which keeps a local conic from bending back (a hyperbola's second branch)
 /// within that distance: the square's contour stays within 0.12 dx of the particle set's boundary
 /// (2.25 dx with 0.1). Circles and the ellipse change by at most 0.08% of curvature.

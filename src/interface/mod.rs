@@ -114,7 +114,7 @@ pub enum SmoothingRule {
 /// 0.41% (jitter 0.1 dx: 0.11/0.26/0.06%); 2:1 ellipse (a = 40 dx) 0.61% of mean |kappa| (placement
 /// offset 0.1 dx; with the present default 0.5 dx: 0.18/0.26/0.05%, ellipse 0.66%).
 /// Known cost: on the three-lobed drop (R/dx 25) this limit is wrong, about 60% (the best with
-/// the linear tail was about 11%). `rho_input = 1e7 dx^3`.
+/// the linear tail is about 11%). `rho_input = 1e7 dx^3`.
 pub const DEFAULT_ETA: f64 = 1.0 - 1.0e-7;
 
 /// Default band threshold, in units of `1/h`: a particle is in the band when
@@ -128,12 +128,12 @@ pub const DEFAULT_ETA: f64 = 1.0 - 1.0e-7;
 /// Why so low: the band must hold the whole tail of the delta function `|grad C_sph|`, or the
 /// force of a uniform curvature does work on a divergence-free deformation. On a drop strained
 /// to `x (1 + eps)`, `y (1 - eps)` (the mode-2 flow's shape), `sum_band V |grad C_sph| n . u` for
-/// the strain `u = (x, -y)`, zero in the continuum, was 0.21 `eps pi R^2` at R/dx 10 to 40 with
+/// the strain `u = (x, -y)`, zero in the continuum, is 0.21 `eps pi R^2` at R/dx 10 to 40 with
 /// the threshold at 0.05 (the third row cut off, where a strain moves the cut), 0.024-0.04 at
 /// 0.01 and 0.017 / 0.008 at R/dx 20 / 40 with 0.001, as with every particle. That spurious work
-/// made the mode-2 force 11% too stiff at R/dx 20 and 30 ([`crate::validate::mode2_stiffness`]:
+/// makes the mode-2 force 11% too stiff at R/dx 20 and 30 ([`crate::validate::mode2_stiffness`]:
 /// 1.071 / 1.110 / 1.114 at R/dx 10 / 20 / 30 with 0.05, 0.976 / 0.998 / 0.998 with 0.001), so
-/// every oscillation period came out short. The band must hold the second row at least: the
+/// that every oscillation period comes out short. The band must hold the second row at least: the
 /// symmetric pressure gradient pushes every particle whose kernel the surface cuts outward by
 /// `2 p grad C_sph / rho`, and the surface pressure of the projection (see `solver`) balances
 /// that push against the force only where the force acts. Measured with the first row alone

@@ -288,7 +288,7 @@ fn ellipse_curvature() {
     }
 }
 
-/// The test shapes of the interface issue: lattice circles R/dx 10, 20, 40, the same jittered by
+/// The interface's test shapes: lattice circles R/dx 10, 20, 40, the same jittered by
 /// 0.1 dx, and the 2:1 ellipse (a = 40 dx).
 fn test_shapes() -> Vec<(String, Vec<Vector<2>>)> {
     let mut v = Vec::new();
@@ -377,7 +377,8 @@ fn lobed_drop_within_five_percent() {
     assert!(e < 0.05, "lobed rms {:.2}%", 100.0 * e);
 }
 
-/// The lobed drop no longer collapses to its best conic (61% with the Global default).
+/// The lobed drop does not collapse to its best conic, as the Global solver at its default
+/// smoothing does (61%).
 #[test]
 fn lobed_drop_follows_the_lobes() {
     let (p, curve) = lobed_drop(25.0, 1.0);
