@@ -1,4 +1,5 @@
-//! One full projection step of a free 2D drop (no surface tension), at 10k and 40k particles.
+//! One full projection step of a free 2D drop: without surface tension at 10k and 40k particles,
+//! with each surface-tension model side by side at 10k, 40k and 160k, and the square droplet.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use meniscus::case;
@@ -11,6 +12,13 @@ mod common;
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn drop_case(particles: usize) -> meniscus::case::Case<2> {
+    drop_case_with(particles, "none", false)
+}
+
+/// The free drop of `particles` particles with the surface-tension `model` (sigma = 0.05 N/m
+/// unless `"none"`), at a fixed step of 1 us when `fixed`, so that every model takes the same
+/// steps.
+fn drop_case_with(particles: usize, model: &str, fixed: bool) -> meniscus::case::Case<2> {
     let radius = 4.8e-3;
     let spacing = radius * (std::f64::consts::PI / particles as f64).sqrt();
     let text = format!(
@@ -19,16 +27,22 @@ dimension = 2
 [fluid]
 density = 1000.0
 viscosity = 0.1
+surface_tension = {sigma}
 [particles]
 spacing = {spacing:e}
 shape = {{ kind = "circle", center = [0.0, 0.0], radius = {radius:e} }}
+[surface_tension]
+model = "{model}"
 [initial_velocity]
 kind = "oscillation"
 u0 = 0.6
 r0 = 1.6e-3
 [time]
 end = 1.0
-"#
+{fixed}
+"#,
+        sigma = if model == "none" { 0.0 } else { 0.05 },
+        fixed = if fixed { "fixed_dt = 1e-6" } else { "" },
     );
     case::parse(&text).unwrap().validate::<2>("bench").unwrap()
 }
@@ -72,5 +86,23 @@ fn step_by_model(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, step, step_by_model);
+/// The surface-tension path's cost: one step of the free drop with none / morris / rbf side by
+/// side, at 10k, 40k and 160k particles.
+fn step_surface_tension(c: &mut Criterion) {
+    let mut group = c.benchmark_group("step_2d_drop_surface_tension");
+    group.sample_size(10);
+    for n in [10_000, 40_000, 160_000] {
+        for model in ["none", "morris", "rbf"] {
+            let mut sim = drop_case_with(n, model, true).build();
+            for _ in 0..3 {
+                sim.step().unwrap();
+            }
+            group.throughput(criterion::Throughput::Elements(sim.particles.len() as u64));
+            group.bench_function(format!("{n}/{model}"), |b| b.iter(|| sim.step().unwrap()));
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, step, step_by_model, step_surface_tension);
 criterion_main!(benches);

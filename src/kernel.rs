@@ -68,21 +68,16 @@ impl Kernel for QuinticSpline {
     }
     #[inline]
     fn w(&self, r: f64) -> f64 {
+        // Truncated powers `(k - q)_+^5` without branches, as in `dw`: the colour sums this over
+        // every pair, with `q` at random across the pieces. A piece that is cut off adds an exact
+        // zero, so the value is the piecewise form's to the last bit.
         let q = r / self.h;
-        let p5 = |x: f64| {
+        let p5 = |k: f64| {
+            let x = (k - q).max(0.0);
             let x2 = x * x;
             x2 * x2 * x
         };
-        let v = if q < 1.0 {
-            p5(3.0 - q) - 6.0 * p5(2.0 - q) + 15.0 * p5(1.0 - q)
-        } else if q < 2.0 {
-            p5(3.0 - q) - 6.0 * p5(2.0 - q)
-        } else if q < 3.0 {
-            p5(3.0 - q)
-        } else {
-            0.0
-        };
-        self.alpha * v
+        self.alpha * (p5(3.0) - 6.0 * p5(2.0) + 15.0 * p5(1.0))
     }
     #[inline]
     fn dw(&self, r: f64) -> f64 {

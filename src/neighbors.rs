@@ -466,6 +466,11 @@ impl<const D: usize> NeighborList<D> {
         self.n
     }
 
+    /// The support the list was built for (0 before the first build).
+    pub fn support(&self) -> f64 {
+        self.reference_support
+    }
+
     /// True when the list holds no particle.
     pub fn is_empty(&self) -> bool {
         self.n == 0

@@ -67,10 +67,10 @@ impl<const D: usize> SurfaceTension<D> for NoSurfaceTension {
     }
 }
 
-use crate::interface::contour::colour_contour;
-use crate::interface::{self, ColorSampler, Reconstruction, ReconstructionParams};
+use crate::interface::contour::colour_contour_near;
+use crate::interface::{self, ColorSampler, Reconstruction, ReconstructionParams, color};
 use crate::kernel::{AnyKernel, Kernel};
-use rayon::prelude::*;
+use crate::neighbors::Domain;
 use std::any::Any;
 
 /// How the one-phase correction `chi` of the surface delta function is set (paper Section IV-B).
@@ -165,28 +165,24 @@ fn rbf_interface_length<const D: usize>(rec: &Reconstruction<D>) -> Option<f64> 
     Some(rec2.contour(rec2.params.spacing / 4.0).length)
 }
 
-/// Length of the `C_sph = C_I` contour in 2D (for the Morris model); `None` in other dimensions.
+/// Length of the `C_sph = C_I` contour in 2D near the particles `near` (for the Morris model);
+/// `None` in other dimensions.
 #[allow(clippy::ptr_arg)] // `Vec` rather than a slice: it is what `Any` can recognise
 fn sph_interface_length<const D: usize>(
     positions: &Vec<Vector<D>>,
+    near: &[bool],
     kernel: AnyKernel,
     spacing: f64,
 ) -> Option<f64> {
     let pos2: &[Vector<2>] = (positions as &dyn Any).downcast_ref::<Vec<Vector<2>>>()?;
     let sampler = ColorSampler::new(pos2, kernel, spacing);
-    let mut lo = Vector::<2>::repeat(f64::INFINITY);
-    let mut hi = Vector::<2>::repeat(f64::NEG_INFINITY);
-    for x in pos2 {
-        lo = lo.inf(x);
-        hi = hi.sup(x);
-    }
-    let pad = 3.0 * spacing;
-    lo -= Vector::<2>::repeat(pad);
-    hi += Vector::<2>::repeat(pad);
-    let g = spacing / 4.0;
-    let nx = ((hi.x - lo.x) / g).ceil() as usize + 1;
-    let ny = ((hi.y - lo.y) / g).ceil() as usize + 1;
-    Some(colour_contour(|x| sampler.value(x), nx, ny, lo, g, kernel.h()).length)
+    let seeds: Vec<Vector<2>> = pos2
+        .iter()
+        .zip(near)
+        .filter(|(_, n)| **n)
+        .map(|(x, _)| *x)
+        .collect();
+    Some(colour_contour_near(|x| sampler.value(x), &seeds, spacing / 4.0, kernel.h()).length)
 }
 
 impl<const D: usize> SurfaceTension<D> for RbfCsf {
@@ -196,11 +192,11 @@ impl<const D: usize> SurfaceTension<D> for RbfCsf {
     fn compute(
         &mut self,
         particles: &Particles<D>,
-        _nl: &NeighborList<D>,
+        nl: &NeighborList<D>,
         out: &mut SurfaceForce<D>,
     ) -> Result<(), String> {
-        let rec =
-            interface::reconstruct(&particles.pos, &self.params).map_err(|e| e.to_string())?;
+        let rec = interface::reconstruct_with_neighbors(&particles.pos, nl, &self.params)
+            .map_err(|e| e.to_string())?;
         let weights: Vec<f64> = rec
             .grad_c_sph
             .iter()
@@ -259,17 +255,20 @@ impl<const D: usize> SurfaceTension<D> for MorrisCsf {
     fn compute(
         &mut self,
         particles: &Particles<D>,
-        _nl: &NeighborList<D>,
+        nl: &NeighborList<D>,
         out: &mut SurfaceForce<D>,
     ) -> Result<(), String> {
-        let sampler = ColorSampler::new(&particles.pos, self.kernel, self.spacing);
-        let grads: Vec<Vector<D>> = particles
-            .pos
-            .par_iter()
-            .map(|x| sampler.value_and_gradient(x).1)
-            .collect();
+        // The colour's pair sums need the step's list to be of this model's kernel.
+        let own;
+        let nl = if nl.len() == particles.len() && nl.support() == self.kernel.support() {
+            nl
+        } else {
+            own = NeighborList::build(&particles.pos, &self.kernel, &Domain::Free);
+            &own
+        };
+        let (_, grads) = color::colour_at_particles(nl, &self.kernel, self.spacing);
         let curvature = interface::morris_curvature_in(
-            &particles.pos,
+            nl,
             &grads,
             &self.kernel,
             self.spacing,
@@ -284,10 +283,12 @@ impl<const D: usize> SurfaceTension<D> for MorrisCsf {
             .collect();
         let chi = match self.chi {
             Chi::Fixed(c) => c,
-            Chi::Auto => match sph_interface_length(&particles.pos, self.kernel, self.spacing) {
-                Some(length) => chi_from_length(length, &weights, particles.volume()),
-                None => CHI_FALLBACK,
-            },
+            Chi::Auto => {
+                match sph_interface_length(&particles.pos, &in_band, self.kernel, self.spacing) {
+                    Some(length) => chi_from_length(length, &weights, particles.volume()),
+                    None => CHI_FALLBACK,
+                }
+            }
         };
         self.last_chi = chi;
         let normal: Vec<Vector<D>> = grads

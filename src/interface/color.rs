@@ -2,7 +2,8 @@
 
 use crate::Vector;
 use crate::kernel::{AnyKernel, Kernel};
-use crate::neighbors::CellGrid;
+use crate::neighbors::{CellGrid, NeighborList};
+use rayon::prelude::*;
 
 /// The colour level that defines the interface, `C_I` (paper Section IV: the mean of the two colours).
 pub const C_INTERFACE: f64 = 0.5;
@@ -90,4 +91,28 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
         let c = self.value(&y);
         ((c - level).abs() < 1e-6).then_some(y)
     }
+}
+
+/// `C_sph` and its gradient at every particle, from a neighbour list built with `kernel`: the
+/// sums of [`ColorSampler::value_and_gradient`] over the pairs the time step has already found,
+/// instead of a cell search per particle (a fifth of the reconstruction's time at 40k particles).
+/// The list leaves out the self pair, whose `W(0)` is part of the colour.
+pub fn colour_at_particles<const D: usize>(
+    nl: &NeighborList<D>,
+    kernel: &AnyKernel,
+    spacing: f64,
+) -> (Vec<f64>, Vec<Vector<D>>) {
+    let volume = spacing.powi(D as i32);
+    (0..nl.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut c = kernel.w(0.0);
+            let mut g = Vector::<D>::zeros();
+            for p in nl.of(i) {
+                c += kernel.w(p.r());
+                g += p.grad_w();
+            }
+            (c * volume, g * volume)
+        })
+        .unzip()
 }

@@ -118,73 +118,79 @@ pub fn colour_contour(
 /// (i, j, 1) vertical; shared by the two cells on either side, which is what joins segments.
 type EdgeId = (usize, usize, u8);
 
-/// Marching squares of `values` (row-major `ny x nx` nodes at `lo + (i, j) * spacing`) at `level`.
+/// A contour segment across one cell: its two crossings, each with the edge it lies on.
+type Segment = [(EdgeId, Vector<2>); 2];
+
+/// The segments of the level set `c = 0` across the cell with lower-left node `(i, j)` and
+/// lower-left corner `x0`, from its corner values `c` counter-clockwise from `(i, j)`.
 ///
 /// Saddle cells are resolved by the mean of the four corners, which keeps the inside connected
 /// when the centre is inside.
-pub fn marching_squares(
-    values: &[f64],
-    nx: usize,
-    ny: usize,
-    lo: Vector<2>,
+fn cell_segments(
+    c: [f64; 4],
+    i: usize,
+    j: usize,
+    x0: Vector<2>,
     spacing: f64,
-    level: f64,
-) -> Contour {
-    assert_eq!(values.len(), nx * ny);
-    let v = |i: usize, j: usize| values[j * nx + i] - level;
-    let node = |i: usize, j: usize| lo + Vector::<2>::new(i as f64, j as f64) * spacing;
-    let crossing = |e: EdgeId| -> Vector<2> {
-        let (i, j, dir) = e;
-        let (a, b) = if dir == 0 {
-            ((i, j), (i + 1, j))
-        } else {
-            ((i, j), (i, j + 1))
-        };
-        let (va, vb) = (v(a.0, a.1), v(b.0, b.1));
+    out: &mut Vec<Segment>,
+) {
+    let inside = c.map(|x| x > 0.0);
+    // Edge k joins corner k and k+1.
+    let edges: [EdgeId; 4] = [(i, j, 0), (i + 1, j, 1), (i, j + 1, 0), (i, j, 1)];
+    let corner = [
+        Vector::<2>::new(0.0, 0.0),
+        Vector::<2>::new(1.0, 0.0),
+        Vector::<2>::new(1.0, 1.0),
+        Vector::<2>::new(0.0, 1.0),
+    ];
+    // Each crossing is interpolated from the edge's lower node to its upper one, so that the two
+    // cells sharing an edge compute the same point.
+    let crossing = |k: usize| -> (EdgeId, Vector<2>) {
+        let (a, b) = if k < 2 { (k, k + 1) } else { ((k + 1) % 4, k) };
+        let (va, vb) = (c[a], c[b]);
         let t = if va == vb { 0.5 } else { va / (va - vb) };
-        node(a.0, a.1) + (node(b.0, b.1) - node(a.0, a.1)) * t
+        (
+            edges[k],
+            x0 + (corner[a] + (corner[b] - corner[a]) * t) * spacing,
+        )
     };
-    let mut segments: Vec<(EdgeId, EdgeId)> = Vec::new();
-    for j in 0..ny.saturating_sub(1) {
-        for i in 0..nx.saturating_sub(1) {
-            // Corners counter-clockwise: 0 (i,j), 1 (i+1,j), 2 (i+1,j+1), 3 (i,j+1).
-            let c = [v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)];
-            let inside: Vec<bool> = c.iter().map(|x| *x > 0.0).collect();
-            // Edge k joins corner k and k+1.
-            let edges: [EdgeId; 4] = [(i, j, 0), (i + 1, j, 1), (i, j + 1, 0), (i, j, 1)];
-            let cut: Vec<usize> = (0..4)
-                .filter(|&k| inside[k] != inside[(k + 1) % 4])
-                .collect();
-            match cut.len() {
-                2 => segments.push((edges[cut[0]], edges[cut[1]])),
-                4 => {
-                    let centre_inside = c.iter().sum::<f64>() > 0.0;
-                    // Pair each edge with the neighbour that keeps the centre's side connected.
-                    if centre_inside == inside[0] {
-                        segments.push((edges[0], edges[1]));
-                        segments.push((edges[2], edges[3]));
-                    } else {
-                        segments.push((edges[3], edges[0]));
-                        segments.push((edges[1], edges[2]));
-                    }
-                }
-                _ => {}
+    let cut: Vec<usize> = (0..4)
+        .filter(|&k| inside[k] != inside[(k + 1) % 4])
+        .collect();
+    match cut.len() {
+        2 => out.push([crossing(cut[0]), crossing(cut[1])]),
+        4 => {
+            let centre_inside = c.iter().sum::<f64>() > 0.0;
+            // Pair each edge with the neighbour that keeps the centre's side connected.
+            if centre_inside == inside[0] {
+                out.push([crossing(0), crossing(1)]);
+                out.push([crossing(2), crossing(3)]);
+            } else {
+                out.push([crossing(3), crossing(0)]);
+                out.push([crossing(1), crossing(2)]);
             }
         }
+        _ => {}
     }
-    // Join segments through shared edges.
+}
+
+/// Joins segments through their shared edges into polylines.
+fn join_segments(segments: &[Segment]) -> Contour {
     let mut at: HashMap<EdgeId, Vec<usize>> = HashMap::new();
-    for (s, (a, b)) in segments.iter().enumerate() {
-        at.entry(*a).or_default().push(s);
-        at.entry(*b).or_default().push(s);
+    let mut point: HashMap<EdgeId, Vector<2>> = HashMap::new();
+    for (s, seg) in segments.iter().enumerate() {
+        for (e, x) in seg {
+            at.entry(*e).or_default().push(s);
+            point.insert(*e, *x);
+        }
     }
     let mut used = vec![false; segments.len()];
     let mut polylines = Vec::new();
     let other = |s: usize, e: EdgeId| {
-        if segments[s].0 == e {
-            segments[s].1
+        if segments[s][0].0 == e {
+            segments[s][1].0
         } else {
-            segments[s].0
+            segments[s][0].0
         }
     };
     for start in 0..segments.len() {
@@ -192,7 +198,7 @@ pub fn marching_squares(
             continue;
         }
         used[start] = true;
-        let mut chain: Vec<EdgeId> = vec![segments[start].0, segments[start].1];
+        let mut chain: Vec<EdgeId> = vec![segments[start][0].0, segments[start][1].0];
         // Extend forward, then backward.
         for backward in [false, true] {
             loop {
@@ -217,7 +223,7 @@ pub fn marching_squares(
             chain.pop();
         }
         polylines.push(Polyline {
-            points: chain.into_iter().map(crossing).collect(),
+            points: chain.into_iter().map(|e| point[&e]).collect(),
             closed,
         });
     }
@@ -234,6 +240,143 @@ pub fn marching_squares(
         })
         .sum();
     Contour { polylines, length }
+}
+
+/// Marching squares of `values` (row-major `ny x nx` nodes at `lo + (i, j) * spacing`) at `level`.
+pub fn marching_squares(
+    values: &[f64],
+    nx: usize,
+    ny: usize,
+    lo: Vector<2>,
+    spacing: f64,
+    level: f64,
+) -> Contour {
+    assert_eq!(values.len(), nx * ny);
+    let v = |i: usize, j: usize| values[j * nx + i] - level;
+    let mut segments = Vec::new();
+    for j in 0..ny.saturating_sub(1) {
+        for i in 0..nx.saturating_sub(1) {
+            let c = [v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)];
+            let x0 = lo + Vector::<2>::new(i as f64, j as f64) * spacing;
+            cell_segments(c, i, j, x0, spacing, &mut segments);
+        }
+    }
+    join_segments(&segments)
+}
+
+/// The contour `C = C_I` of a colour field `f` (values 0 to 1, slope on the scale `h`) near the
+/// points `seeds`, on a grid of spacing `spacing`.
+///
+/// Only the coarse cells (side `COARSE spacing` when `spacing <= h / 4`, else `spacing`) within
+/// `2 h` of a seed are visited, and of those only the ones whose corner values come within
+/// [`COLOUR_MARGIN`] of the level are refined, as in [`sample_near_level`]. The seeds must come
+/// within `2 h` of every part of the contour that is wanted (band particles, or particles with a
+/// steep colour gradient, do): the cost is then linear in the length of the interface, where a
+/// grid over the drop's bounding box costs its area.
+pub fn colour_contour_near(
+    f: impl Fn(&Vector<2>) -> f64 + Sync,
+    seeds: &[Vector<2>],
+    spacing: f64,
+    h: f64,
+) -> Contour {
+    if seeds.is_empty() {
+        return Contour {
+            polylines: Vec::new(),
+            length: 0.0,
+        };
+    }
+    let (k, margin) = if spacing <= 0.25 * h {
+        (COARSE, COLOUR_MARGIN)
+    } else {
+        (1, 0.0)
+    };
+    let cs = spacing * k as f64;
+    let reach = (2.0 * h / cs).ceil() as usize;
+    let mut lo = Vector::<2>::repeat(f64::INFINITY);
+    let mut hi = Vector::<2>::repeat(f64::NEG_INFINITY);
+    for x in seeds {
+        lo = lo.inf(x);
+        hi = hi.sup(x);
+    }
+    // Nodes on multiples of the coarse spacing, so that the grid does not move with the seeds.
+    let pad = (reach + 1) as f64 * cs;
+    lo = ((lo - Vector::<2>::repeat(pad)) / cs).map(f64::floor) * cs;
+    hi += Vector::<2>::repeat(pad);
+    // Coarse cells per side; nodes are one more.
+    let ncx = ((hi.x - lo.x) / cs).ceil() as usize;
+    let ncy = ((hi.y - lo.y) / cs).ceil() as usize;
+    let mut active = vec![false; ncx * ncy];
+    for x in seeds {
+        let ci = ((x.x - lo.x) / cs) as usize;
+        let cj = ((x.y - lo.y) / cs) as usize;
+        for j in cj.saturating_sub(reach)..(cj + reach + 1).min(ncy) {
+            for i in ci.saturating_sub(reach)..(ci + reach + 1).min(ncx) {
+                active[j * ncx + i] = true;
+            }
+        }
+    }
+    let cx = ncx + 1;
+    let mut needed = vec![false; cx * (ncy + 1)];
+    for (id, _) in active.iter().enumerate().filter(|(_, a)| **a) {
+        let (i, j) = (id % ncx, id / ncx);
+        for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            needed[(j + dj) * cx + i + di] = true;
+        }
+    }
+    let node = |i: usize, j: usize, step: f64| lo + Vector::<2>::new(i as f64, j as f64) * step;
+    let ids: Vec<usize> = (0..needed.len()).filter(|&id| needed[id]).collect();
+    let values: Vec<f64> = ids
+        .par_iter()
+        .map(|&id| f(&node(id % cx, id / cx, cs)) - C_INTERFACE)
+        .collect();
+    let mut coarse = vec![f64::NAN; needed.len()];
+    for (&id, &v) in ids.iter().zip(&values) {
+        coarse[id] = v;
+    }
+    let cells: Vec<usize> = (0..active.len())
+        .filter(|&id| {
+            if !active[id] {
+                return false;
+            }
+            let (i, j) = (id % ncx, id / ncx);
+            let c = [
+                coarse[j * cx + i],
+                coarse[j * cx + i + 1],
+                coarse[(j + 1) * cx + i],
+                coarse[(j + 1) * cx + i + 1],
+            ];
+            let lo_c = c.iter().cloned().fold(f64::INFINITY, f64::min);
+            let hi_c = c.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            lo_c < margin && hi_c > -margin
+        })
+        .collect();
+    let segments: Vec<Segment> = cells
+        .par_iter()
+        .flat_map_iter(|&id| {
+            let (ci, cj) = (id % ncx, id / ncx);
+            let n = k + 1;
+            let fine: Vec<f64> = (0..n * n)
+                .map(|m| {
+                    let (a, b) = (m % n, m / n);
+                    match (a % k, b % k) {
+                        (0, 0) => coarse[(cj + b / k) * cx + ci + a / k],
+                        _ => f(&node(ci * k + a, cj * k + b, spacing)) - C_INTERFACE,
+                    }
+                })
+                .collect();
+            let mut out = Vec::new();
+            for b in 0..k {
+                for a in 0..k {
+                    let v = |a: usize, b: usize| fine[b * n + a];
+                    let c = [v(a, b), v(a + 1, b), v(a + 1, b + 1), v(a, b + 1)];
+                    let (i, j) = (ci * k + a, cj * k + b);
+                    cell_segments(c, i, j, node(i, j, spacing), spacing, &mut out);
+                }
+            }
+            out
+        })
+        .collect();
+    join_segments(&segments)
 }
 
 #[cfg(test)]

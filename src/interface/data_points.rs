@@ -49,9 +49,11 @@ pub(crate) struct DataPoints<const D: usize> {
     pub values: Vec<f64>,
 }
 
+/// The data points of `placement`; `colour` is `C_sph` and its gradient at each of `positions`.
 pub(crate) fn place<const D: usize>(
     sampler: &ColorSampler<'_, D>,
     positions: &[Vector<D>],
+    colour: (&[f64], &[Vector<D>]),
     spacing: f64,
     placement: Placement,
 ) -> Result<DataPoints<D>, InterfaceError> {
@@ -88,6 +90,7 @@ pub(crate) fn place<const D: usize>(
             normal_triples(
                 sampler,
                 positions,
+                colour,
                 spacing,
                 tangential_spacing,
                 offset,
@@ -146,10 +149,12 @@ fn sampler_support<const D: usize>(sampler: &ColorSampler<'_, D>) -> f64 {
 }
 
 /// Points on the `C_sph = C_I` contour at least `spacing * tangential` apart (paper Section IV-A's
-/// suggested tangential coarsening), shared by [`Placement::Normal`] and the local solver's patches.
+/// suggested tangential coarsening), for [`Placement::Normal`]; `colour` is `C_sph` and its
+/// gradient at each of `positions`.
 pub(crate) fn contour_points<const D: usize>(
     sampler: &ColorSampler<'_, D>,
     positions: &[Vector<D>],
+    colour: (&[f64], &[Vector<D>]),
     spacing: f64,
     tangential: f64,
 ) -> Vec<Vector<D>> {
@@ -159,14 +164,15 @@ pub(crate) fn contour_points<const D: usize>(
     let k = ((2.0 / tangential).ceil() as usize).max(2);
     let sub = spacing / k as f64;
     let per_particle = k.pow(D as u32);
+    let h = crate::kernel::Kernel::h(sampler.kernel());
     let mut candidates: Vec<Vector<D>> = positions
         .par_iter()
+        .zip(colour.0)
+        .zip(colour.1)
         // A surface particle is one with colour below one or a steep colour gradient: when the
         // surface row is compressed its colour can exceed one, but its gradient stays large.
-        .filter(|p| {
-            let (c, g) = sampler.value_and_gradient(p);
-            c < 0.98 || g.norm() * crate::kernel::Kernel::h(sampler.kernel()) > 0.1
-        })
+        .filter(|((_, c), g)| **c < 0.98 || g.norm() * h > 0.1)
+        .map(|((p, _), _)| p)
         .flat_map_iter(|p| {
             (0..per_particle).filter_map(move |mut id| {
                 let mut x = *p;
@@ -206,12 +212,13 @@ pub(crate) fn contour_points<const D: usize>(
 fn normal_triples<const D: usize>(
     sampler: &ColorSampler<'_, D>,
     positions: &[Vector<D>],
+    colour: (&[f64], &[Vector<D>]),
     spacing: f64,
     tangential: f64,
     offset: f64,
     sampled_values: bool,
 ) -> DataPoints<D> {
-    let centres = contour_points(sampler, positions, spacing, tangential);
+    let centres = contour_points(sampler, positions, colour, spacing, tangential);
     let grads: Vec<Vector<D>> = centres
         .par_iter()
         .map(|x| sampler.value_and_gradient(x).1)

@@ -30,6 +30,7 @@ pub use rbf::{CubicRbf, FieldEval, RhoChoice, eta_from_rho, rho_from_eta};
 
 use crate::Vector;
 use crate::kernel::{AnyKernel, Kernel, KernelKind};
+use crate::neighbors::NeighborList;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -260,29 +261,17 @@ impl<const D: usize> Reconstruction<D> {
 
 impl Reconstruction<2> {
     /// Marching squares of `C_rbf = C_I` on a grid of spacing `grid_spacing` (input units, e.g.
-    /// `dx / 4`) covering the band particles with a margin of `2 h`.
+    /// `dx / 4`), visited within `2 h` of the band particles' evaluation points only
+    /// ([`contour::colour_contour_near`]).
     pub fn contour(&self, grid_spacing: f64) -> Contour {
-        let mut lo = Vector::<2>::repeat(f64::INFINITY);
-        let mut hi = Vector::<2>::repeat(f64::NEG_INFINITY);
-        for (p, &b) in self.eval_points.iter().zip(&self.in_band) {
-            if b {
-                lo = lo.inf(p);
-                hi = hi.sup(p);
-            }
-        }
-        let pad = 2.0 * self.params.h;
-        lo -= Vector::repeat(pad);
-        hi += Vector::repeat(pad);
-        let nx = ((hi.x - lo.x) / grid_spacing).ceil() as usize + 1;
-        let ny = ((hi.y - lo.y) / grid_spacing).ceil() as usize + 1;
-        contour::colour_contour(
-            |x| self.fit.value(x),
-            nx,
-            ny,
-            lo,
-            grid_spacing,
-            self.params.h,
-        )
+        let seeds: Vec<Vector<2>> = self
+            .eval_points
+            .iter()
+            .zip(&self.in_band)
+            .filter(|(_, b)| **b)
+            .map(|(p, _)| *p)
+            .collect();
+        contour::colour_contour_near(|x| self.fit.value(x), &seeds, grid_spacing, self.params.h)
     }
 }
 
@@ -333,6 +322,22 @@ pub fn reconstruct<const D: usize>(
     positions: &[Vector<D>],
     params: &ReconstructionParams,
 ) -> Result<Reconstruction<D>, InterfaceError> {
+    check_params(positions, params)?;
+    let p = params;
+    let kernel = AnyKernel::new(p.kernel, p.h, D);
+    let sampler = ColorSampler::new(positions, kernel, p.spacing);
+    let (c_sph, grad_c_sph): (Vec<f64>, Vec<Vector<D>>) = positions
+        .par_iter()
+        .map(|x| sampler.value_and_gradient(x))
+        .unzip();
+    reconstruct_from(&sampler, positions, c_sph, grad_c_sph, p)
+}
+
+/// The checks of [`reconstruct`]'s parameters and input.
+fn check_params<const D: usize>(
+    positions: &[Vector<D>],
+    params: &ReconstructionParams,
+) -> Result<(), InterfaceError> {
     let p = params;
     check("spacing", p.spacing, p.spacing > 0.0, "> 0")?;
     check("h", p.h, p.h > 0.0, "> 0")?;
@@ -358,12 +363,35 @@ pub fn reconstruct<const D: usize>(
     if positions.iter().any(|x| x.iter().any(|v| !v.is_finite())) {
         return Err(InterfaceError::InvalidInput("non-finite particle position"));
     }
-    let kernel = AnyKernel::new(p.kernel, p.h, D);
-    let sampler = ColorSampler::new(positions, kernel, p.spacing);
-    let (c_sph, grad_c_sph): (Vec<f64>, Vec<Vector<D>>) = positions
-        .par_iter()
-        .map(|x| sampler.value_and_gradient(x))
-        .unzip();
+    Ok(())
+}
+
+/// [`reconstruct`] with the colour at the particles taken from the time step's neighbour list at
+/// the same positions (built with the reconstruction's kernel), so that the colour needs no
+/// search of its own.
+pub fn reconstruct_with_neighbors<const D: usize>(
+    positions: &[Vector<D>],
+    nl: &NeighborList<D>,
+    params: &ReconstructionParams,
+) -> Result<Reconstruction<D>, InterfaceError> {
+    let kernel = AnyKernel::new(params.kernel, params.h, D);
+    if nl.len() != positions.len() || nl.support() != kernel.support() {
+        return reconstruct(positions, params);
+    }
+    check_params(positions, params)?;
+    let sampler = ColorSampler::new(positions, kernel, params.spacing);
+    let (c_sph, grad_c_sph) = color::colour_at_particles(nl, &kernel, params.spacing);
+    reconstruct_from(&sampler, positions, c_sph, grad_c_sph, params)
+}
+
+/// The reconstruction once the colour and its gradient at the particles are known.
+fn reconstruct_from<const D: usize>(
+    sampler: &ColorSampler<'_, D>,
+    positions: &[Vector<D>],
+    c_sph: Vec<f64>,
+    grad_c_sph: Vec<Vector<D>>,
+    p: &ReconstructionParams,
+) -> Result<Reconstruction<D>, InterfaceError> {
     let candidate: Vec<bool> = grad_c_sph
         .iter()
         .map(|g| g.norm() * p.h > p.band_threshold)
@@ -371,7 +399,13 @@ pub fn reconstruct<const D: usize>(
     if !candidate.iter().any(|&b| b) {
         return Err(InterfaceError::NoInterface);
     }
-    let dp = data_points::place(&sampler, positions, p.spacing, p.placement)?;
+    let dp = data_points::place(
+        sampler,
+        positions,
+        (&c_sph, &grad_c_sph),
+        p.spacing,
+        p.placement,
+    )?;
     let (fit, rho) = fit_data(&dp.points, &dp.values, p)?;
     let max_depth = p.band_depth * p.h;
     let results: Vec<(Vector<D>, Vector<D>, f64, f64, bool)> = positions
@@ -492,32 +526,30 @@ pub fn morris_curvature<const D: usize>(
     if positions.is_empty() {
         return Vec::new();
     }
-    let sampler = ColorSampler::new(positions, *kernel, spacing);
-    let grads: Vec<Vector<D>> = positions
-        .par_iter()
-        .map(|x| sampler.value_and_gradient(x).1)
-        .collect();
-    morris_curvature_in(positions, &grads, kernel, spacing, MORRIS_NORMAL_THRESHOLD)
+    let nl = NeighborList::build(positions, kernel, &crate::neighbors::Domain::Free);
+    let (_, grads) = color::colour_at_particles(&nl, kernel, spacing);
+    morris_curvature_in(&nl, &grads, kernel, spacing, MORRIS_NORMAL_THRESHOLD)
         .into_iter()
         .map(|k| k.unwrap_or(0.0))
         .collect()
 }
 
 /// [`morris_curvature`] from the colour gradients `grads` at the particles (nominal volume
-/// `spacing^D`), at every particle whose own `|grad C| h` exceeds `own_threshold` and
+/// `spacing^D`) and their neighbour list `nl` (built with `kernel`), at every particle whose own `|grad C| h` exceeds `own_threshold` and
 /// that has a neighbour with a valid normal (`None` elsewhere): the divergence runs over those
 /// neighbours, and the particle's own normal is its colour gradient's direction. With
 /// `own_threshold` below [`MORRIS_NORMAL_THRESHOLD`] this reaches the second particle row,
 /// which the band of the surface pressure needs (see [`DEFAULT_BAND_THRESHOLD`]), and no further:
 /// a particle deep inside has no neighbour with a valid normal.
 pub fn morris_curvature_in<const D: usize>(
-    positions: &[Vector<D>],
+    nl: &NeighborList<D>,
     grads: &[Vector<D>],
     kernel: &AnyKernel,
     spacing: f64,
     own_threshold: f64,
 ) -> Vec<Option<f64>> {
-    if positions.is_empty() {
+    let n = nl.len();
+    if n == 0 {
         return Vec::new();
     }
     let volume = spacing.powi(D as i32);
@@ -530,38 +562,41 @@ pub fn morris_curvature_in<const D: usize>(
         .iter()
         .map(|g| direction(g, MORRIS_NORMAL_THRESHOLD))
         .collect();
-    let grid = crate::neighbors::CellGrid::new(positions, kernel.support());
-    let own: Vec<Option<f64>> = (0..positions.len())
+    let own: Vec<Option<f64>> = (0..n)
         .into_par_iter()
         .map(|i| {
             let ni = normals[i]?;
             let mut div = 0.0;
             let mut shepard = 0.0;
-            grid.for_each_near(positions, &positions[i], kernel.support(), |j, d, r| {
-                if let Some(nj) = normals[j] {
-                    div += volume * (nj - ni).dot(&kernel.grad_w(&d, r));
-                    shepard += volume * kernel.w(r);
+            for p in nl.of(i) {
+                if let Some(nj) = normals[p.j()] {
+                    div += volume * (nj - ni).dot(&p.grad_w());
+                    shepard += volume * kernel.w(p.r());
                 }
-            });
+            }
+            // The particle itself, which the list leaves out: `n_i - n_i = 0` in the divergence.
+            shepard += volume * kernel.w(0.0);
             (shepard > 0.0).then(|| -div / shepard)
         })
         .collect();
     // Below the normal threshold the particle's own normal is noise: take the Shepard mean of
     // its neighbours' curvatures instead.
-    (0..positions.len())
+    (0..n)
         .into_par_iter()
         .map(|i| {
             if own[i].is_some() || normals[i].is_some() {
                 return own[i];
             }
             direction(&grads[i], own_threshold)?;
+            // The particle itself has no curvature of its own here, so it adds nothing.
             let (mut sum, mut shepard) = (0.0, 0.0);
-            grid.for_each_near(positions, &positions[i], kernel.support(), |j, _, r| {
-                if let Some(k) = own[j] {
-                    sum += kernel.w(r) * k;
-                    shepard += kernel.w(r);
+            for p in nl.of(i) {
+                if let Some(k) = own[p.j()] {
+                    let w = kernel.w(p.r());
+                    sum += w * k;
+                    shepard += w;
                 }
-            });
+            }
             (shepard > 0.0).then(|| sum / shepard)
         })
         .collect()

@@ -724,6 +724,37 @@ fn narrow_band_contour_matches_the_full_grid() {
                 b.length
             );
             assert_eq!(a.polylines.len(), b.polylines.len());
+            // Visited only near the particles with a steep colour gradient.
+            let seeds: Vec<Vector<2>> = p
+                .iter()
+                .zip(&rc.grad_c_sph)
+                .filter(|(_, g)| g.norm() * rc.params.h > 0.001)
+                .map(|(x, _)| *x)
+                .collect();
+            let c = contour::colour_contour_near(f, &seeds, g, rc.params.h);
+            assert!(
+                (c.length - b.length).abs() < 1e-9 * b.length,
+                "near the particles: {} vs {}",
+                c.length,
+                b.length
+            );
+            assert_eq!(c.polylines.len(), b.polylines.len());
         }
+    }
+}
+
+/// The colour from the time step's neighbour list equals the sampler's at every particle, to the
+/// single precision the list keeps its separations in.
+#[test]
+fn colour_from_the_neighbour_list_matches_the_sampler() {
+    let p = jitter(curve_particles(&circle(12.0), 1.0), 0.1, 3);
+    let kernel = crate::kernel::AnyKernel::new(crate::kernel::KernelKind::Quintic, 1.0, 2);
+    let nl = crate::neighbors::NeighborList::build(&p, &kernel, &crate::neighbors::Domain::Free);
+    let (c, g) = super::color::colour_at_particles(&nl, &kernel, 1.0);
+    let sampler = ColorSampler::new(&p, kernel, 1.0);
+    for (i, x) in p.iter().enumerate() {
+        let (cs, gs) = sampler.value_and_gradient(x);
+        assert!((c[i] - cs).abs() < 1e-6, "colour {} vs {cs}", c[i]);
+        assert!((g[i] - gs).norm() < 1e-6, "gradient {} vs {gs}", g[i]);
     }
 }
