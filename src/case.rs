@@ -15,6 +15,7 @@ use crate::shifting::ShiftingParams;
 use crate::solver::{Simulation, SolverParams, TimeStepping};
 use crate::sph::ViscousForm;
 use crate::surface_tension::{Chi, MorrisCsf, NoSurfaceTension, RbfCsf, SurfaceTension};
+use crate::viscosity::ViscositySolver;
 use serde::Deserialize;
 use std::path::Path;
 
@@ -245,6 +246,9 @@ pub struct NumericsSpec {
     /// The discrete viscous term: `"morris"` (default, the paper's) or `"monaghan"`.
     #[serde(default)]
     pub viscous_form: ViscousForm,
+    /// How the predictor integrates the viscous term: `"implicit"` (default) or `"explicit"`.
+    #[serde(default)]
+    pub viscosity_solver: ViscositySolver,
     /// Particle shifting: `true`, `false`, or a table of [`ShiftingParams`].
     #[serde(default)]
     pub shifting: ShiftingSpec,
@@ -282,6 +286,7 @@ impl Default for NumericsSpec {
             free_surface: None,
             zeta: default_zeta(),
             viscous_form: ViscousForm::default(),
+            viscosity_solver: ViscositySolver::default(),
             shifting: ShiftingSpec::default(),
             max_speed: None,
             sort_every: default_sort_every(),
@@ -368,6 +373,7 @@ pub struct Case<const D: usize> {
     pub free_surface_threshold: Option<f64>,
     pub zeta: f64,
     pub viscous_form: ViscousForm,
+    pub viscosity_solver: ViscositySolver,
     pub shifting: Option<ShiftingParams>,
     pub max_speed: Option<f64>,
     pub sort_every: usize,
@@ -740,6 +746,7 @@ impl CaseFile {
             free_surface_threshold,
             zeta,
             viscous_form: n.viscous_form,
+            viscosity_solver: n.viscosity_solver,
             shifting,
             max_speed,
             sort_every: n.sort_every,
@@ -839,6 +846,7 @@ impl<const D: usize> Case<D> {
                 spacing: self.spacing,
                 viscosity: self.viscosity,
                 viscous_form: self.viscous_form,
+                viscosity_solver: self.viscosity_solver,
                 gravity: self.gravity,
                 time_stepping: self.time_stepping,
                 poisson_tolerance: self.poisson_tolerance,

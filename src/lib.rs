@@ -30,6 +30,7 @@ pub mod solver;
 pub mod sph;
 pub mod surface_tension;
 pub mod validate;
+pub mod viscosity;
 pub mod voids;
 
 pub use interface::{ReconstructionParams, reconstruct};

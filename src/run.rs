@@ -133,7 +133,7 @@ pub fn run_case_file(
 }
 
 /// The columns of `diagnostics.csv`.
-pub const DIAGNOSTICS: [&str; 10] = [
+pub const DIAGNOSTICS: [&str; 11] = [
     "step",
     "time",
     "dt",
@@ -144,6 +144,7 @@ pub const DIAGNOSTICS: [&str; 10] = [
     "ppe_residual",
     "free_surface_particles",
     "max_surface_accel",
+    "viscous_iterations",
 ];
 
 /// Radius of the disc (ball) with the particles' total volume.
@@ -221,6 +222,7 @@ pub fn run_simulation<const D: usize>(
             info.poisson.relative_residual.into(),
             info.n_free_surface.into(),
             max_st.into(),
+            info.viscous.iterations.into(),
         ])?;
         observe(sim, &info);
         if write_frames && sim.time >= next_frame - eps {

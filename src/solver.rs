@@ -11,6 +11,10 @@ use crate::projection::{
 use crate::shifting::{ShiftingParams, shift_vectors};
 use crate::sph;
 use crate::surface_tension::{SurfaceForce, SurfaceTension};
+use crate::viscosity::{
+    MAX_ITERATIONS, TOLERANCE, ViscositySolver, ViscousBuffers, ViscousOperator,
+    solve_backward_euler,
+};
 use crate::voids::outer_surface;
 use std::f64::consts::PI;
 
@@ -38,6 +42,8 @@ pub struct SolverParams<const D: usize> {
     pub viscosity: f64,
     /// The discrete viscous term.
     pub viscous_form: sph::ViscousForm,
+    /// How the predictor integrates it (see [`crate::viscosity`]).
+    pub viscosity_solver: ViscositySolver,
     /// Gravity.
     pub gravity: Vector<D>,
     /// Time-step limits.
@@ -71,6 +77,8 @@ pub struct StepInfo {
     pub dt: f64,
     /// The pressure solve.
     pub poisson: SolveInfo,
+    /// The implicit viscous solve (zero iterations with the explicit term).
+    pub viscous: SolveInfo,
     /// Particles held at `p = 0`.
     pub n_free_surface: usize,
 }
@@ -142,6 +150,12 @@ struct StepBuffers<const D: usize> {
     /// The surface-tension force; after the step it holds the particles' previous fields.
     force: SurfaceForce<D>,
     visc: Vec<Vector<D>>,
+    /// The implicit viscous solve's right-hand side `v^n + dt (a_st + g)`.
+    visc_rhs: Vec<Vector<D>>,
+    visc_cg: ViscousBuffers<D>,
+    /// The estimate of the new pressure, and its gradient at `r^n`, for the implicit solve.
+    p_old: Vec<f64>,
+    grad_p_old: Vec<Vector<D>>,
     v_star: Vec<Vector<D>>,
     r_star: Vec<Vector<D>>,
     /// `v* - dt grad p_s / rho`, then the pressure gradient of the corrector.
@@ -180,7 +194,8 @@ impl<const D: usize> Simulation<D> {
         if g > 0.0 {
             dt = dt.min(ts.cfl * (h / g).sqrt());
         }
-        if self.params.viscosity > 0.0 {
+        if self.params.viscosity > 0.0 && self.params.viscosity_solver == ViscositySolver::Explicit
+        {
             dt = dt.min(ts.viscous * rho * h * h / self.params.viscosity);
         }
         let sigma = self.surface_tension.sigma();
@@ -231,11 +246,64 @@ impl<const D: usize> Simulation<D> {
             &mut buf.visc,
         );
 
-        // Predictor: v* = v + dt (nu lap v + a_st + g), r* = r + dt v*.
+        // Predictor: v* = v + dt (nu lap v + a_st + g), the viscous term explicit or implicit
+        // (backward Euler, `crate::viscosity`); r* = r + dt v*.
         buf.v_star.clear();
         buf.v_star.extend((0..n).map(|i| {
             self.particles.vel[i] + (buf.visc[i] + buf.force.accel[i] + self.params.gravity) * dt
         }));
+        let viscous = if self.params.viscosity_solver == ViscositySolver::Implicit
+            && self.params.viscosity > 0.0
+        {
+            // Incremental pressure correction (Goda 1979): the gradient of an estimate of the
+            // new pressure, the last one carried forward at its last rate, is taken out of the
+            // right-hand side and added back after the solve, so that the implicit operator acts
+            // on the velocity with the pressure applied, as the explicit term does. Without it
+            // the square droplet's kinetic-energy peak is 5.8% low at the capillary limit
+            // (2.4% with it).
+            buf.p_old.clear();
+            buf.p_old.extend(
+                self.particles
+                    .pressure
+                    .iter()
+                    .zip(&self.particles.pressure_rate)
+                    .map(|(p, r)| p + dt * r),
+            );
+            sph::pressure_gradient(&nl, &buf.p_old, mass, rho, &mut buf.grad_p_old);
+            buf.visc_rhs.clear();
+            buf.visc_rhs.extend((0..n).map(|i| {
+                self.particles.vel[i]
+                    + (buf.force.accel[i] + self.params.gravity - buf.grad_p_old[i]) * dt
+            }));
+            for (v, g) in buf.v_star.iter_mut().zip(&buf.grad_p_old) {
+                *v -= g * dt;
+            }
+            let op = ViscousOperator::new(
+                self.params.viscous_form,
+                self.params.viscosity,
+                mass,
+                rho,
+                eps2,
+                D,
+            );
+            // Warm start: the explicit predictor's v*.
+            let info = solve_backward_euler(
+                &nl,
+                &op,
+                dt,
+                &buf.visc_rhs,
+                &mut buf.v_star,
+                TOLERANCE,
+                MAX_ITERATIONS,
+                &mut buf.visc_cg,
+            );
+            for (v, g) in buf.v_star.iter_mut().zip(&buf.grad_p_old) {
+                *v += g * dt;
+            }
+            info
+        } else {
+            SolveInfo::default()
+        };
         buf.r_star.clear();
         buf.r_star.extend((0..n).map(|i| {
             self.domain
@@ -349,6 +417,7 @@ impl<const D: usize> Simulation<D> {
         Ok(StepInfo {
             dt,
             poisson,
+            viscous,
             n_free_surface,
         })
     }

@@ -87,9 +87,10 @@ fn an_unstable_run_names_the_quantity_and_keeps_its_frames() {
     let dir = tmp("unstable");
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string("cases/free_drop.toml").unwrap();
-    // A huge fixed step with a low speed bound makes the run stop.
+    // A huge fixed step with the explicit viscous term (unstable there) and a low speed bound
+    // makes the run stop.
     let text = text.replace("end = 5.0e-3", "end = 5.0e-3\nfixed_dt = 5e-4")
-        + "\n[numerics]\nmax_speed = 0.7\n";
+        + "\n[numerics]\nmax_speed = 0.7\nviscosity_solver = \"explicit\"\n";
     let case = dir.join("unstable.toml");
     std::fs::write(&case, text).unwrap();
     let out_dir = dir.join("out");

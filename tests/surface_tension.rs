@@ -69,10 +69,13 @@ fn rbf_laplace_jump_at_r_over_dx_20_is_within_2_percent() {
 }
 
 /// Kinetic energy over its peak at the end of the square droplet (paper Section V-A, 18 x 18
-/// particles, R/dx = 10), run to `end`.
+/// particles, R/dx = 10), run to `end` with the explicit viscous term, at its step limit
+/// (6.15e-6 s). The floor follows the step: the implicit term at the same step gives 3.49e-4 at
+/// t = 20 ms (explicit 3.76e-4), at the capillary limit (1.89e-5 s) 1.91e-3.
 fn square_final_over_peak(model: &str, end: f64) -> f64 {
     let side = 2.1875e-3;
-    let case = common::droplet_case(model, side / 18.0, &common::square(side), end);
+    let mut case = common::droplet_case(model, side / 18.0, &common::square(side), end);
+    case.viscosity_solver = meniscus::viscosity::ViscositySolver::Explicit;
     let (mut peak, mut last) = (0.0f64, 0.0);
     run(&case, &quiet(&format!("square-{model}")), |sim, _| {
         last = sim.particles.kinetic_energy();

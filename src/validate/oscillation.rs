@@ -12,6 +12,7 @@ use crate::case::{self, Case};
 use crate::plot::{self, Series};
 use crate::run::run;
 use crate::sph::ViscousForm;
+use crate::viscosity::ViscositySolver;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -58,6 +59,8 @@ pub struct OscillationSpec {
     pub shifting: bool,
     /// The discrete viscous term.
     pub viscous_form: ViscousForm,
+    /// Its time integration.
+    pub viscosity_solver: ViscositySolver,
 }
 
 impl OscillationSpec {
@@ -76,6 +79,7 @@ impl OscillationSpec {
             fixed_dt: None,
             shifting: true,
             viscous_form: ViscousForm::Morris,
+            viscosity_solver: ViscositySolver::default(),
         }
     }
 
@@ -99,6 +103,7 @@ impl OscillationSpec {
             fixed_dt: Some(c * t_cap),
             shifting: true,
             viscous_form: ViscousForm::Morris,
+            viscosity_solver: ViscositySolver::default(),
         }
     }
 
@@ -142,6 +147,7 @@ end = {end:e}
 shifting = {shifting}
 max_speed = {vmax:e}
 viscous_form = "{form}"
+viscosity_solver = "{solver}"
 
 [output]
 vtk = false
@@ -159,6 +165,10 @@ vtk = false
             form = match self.viscous_form {
                 ViscousForm::Morris => "morris",
                 ViscousForm::Monaghan => "monaghan",
+            },
+            solver = match self.viscosity_solver {
+                ViscositySolver::Implicit => "implicit",
+                ViscositySolver::Explicit => "explicit",
             },
         );
         case::parse(&text)
