@@ -67,9 +67,11 @@ const BLOCK: usize = 256;
 pub enum ViscositySolver {
     /// Backward Euler, `(I - dt L) v* = v^n + dt (a_st + g)`, solved by block-Jacobi CG; the
     /// viscous step limit does not apply.
-    #[default]
     Implicit,
-    /// Forward Euler, `v* = v^n + dt (L v^n + a_st + g)`, under the viscous step limit.
+    /// Forward Euler, `v* = v^n + dt (L v^n + a_st + g)`, under the viscous step limit. The
+    /// default: at the implicit term's larger step the square droplet's spurious-current floor
+    /// is five times higher (`docs/method.md`).
+    #[default]
     Explicit,
 }
 
