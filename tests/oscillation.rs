@@ -34,7 +34,7 @@ fn period_error(label: &str, spec: &OscillationSpec) -> f64 {
 /// `mode2_stiffness_matches_linear_theory`); and with `surface_pressure = false` on top, 28.9%.
 ///
 /// The paper's own case (U0 = 0.6, mu = 0.1) is not checked against linear theory here: it
-/// deforms the drop to 0.41 R, where the period is longer than the linear one (7.8% at R/dx 10).
+/// deforms the drop to 0.41 R, where the period is longer than the linear one (8.1% at R/dx 10).
 /// With the band threshold at 0.05 it measures 2.3%, only because the too-stiff force makes up
 /// for that; `meniscus validate oscillation` reports it beside the linear study.
 #[test]
