@@ -445,6 +445,9 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
         let t = std::time::Instant::now();
         let o = f(&opts).with_context(|| format!("study {name}"))?;
         report.push_str(&o.report);
+        if let Some(line) = o.cost.line() {
+            let _ = writeln!(report, "{line}\n");
+        }
         let _ = writeln!(
             report,
             "Run time of `{name}`: {:.0} s. Figures: {}\n",

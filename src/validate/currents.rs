@@ -27,11 +27,12 @@ pub fn currents(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         let case = drop_case(model, &shape, dx, end, 0.3);
         let mut hist = Vec::new();
         let mut last = (0.0, 0.0);
-        run(&case, &quiet(&opts.out_dir.join("runs")), |sim, _| {
+        let summary = run(&case, &quiet(&opts.out_dir.join("runs")), |sim, _| {
             last = (sim.particles.max_speed(), sim.particles.kinetic_energy());
             hist.push((sim.time, last.0 / (case.sigma / case.viscosity)));
         })
         .map_err(std::io::Error::other)?;
+        out.cost.add_run(&summary);
         let scale = case.sigma / case.viscosity;
         let _ = writeln!(
             out.report,

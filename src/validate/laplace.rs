@@ -33,13 +33,14 @@ pub fn laplace(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             let case = drop_case(model, &shape, dx, end, 0.3);
             let (mut samples, mut radius) = (Vec::new(), 0.0);
             let start = Instant::now();
-            run(&case, &quiet(&opts.out_dir.join("runs")), |sim, _| {
+            let summary = run(&case, &quiet(&opts.out_dir.join("runs")), |sim, _| {
                 radius = equivalent_radius(sim);
                 if sim.time > 2.0 * end / 3.0 {
                     samples.push(sim.center_pressure(0.5 * radius));
                 }
             })
             .map_err(std::io::Error::other)?;
+            out.cost.add_run(&summary);
             let p = samples.iter().sum::<f64>() / samples.len().max(1) as f64;
             let row = Row {
                 study: "laplace".into(),

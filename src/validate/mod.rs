@@ -68,6 +68,48 @@ pub struct StudyOutput {
     pub report: String,
     /// Figures written.
     pub figures: Vec<PathBuf>,
+    /// What the study's runs cost.
+    pub cost: RunCost,
+}
+
+/// The runs of a study: how many, their steps, simulated time and wall time, for the report's
+/// time-to-solution line.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunCost {
+    pub runs: usize,
+    pub steps: usize,
+    pub simulated: f64,
+    pub wall_seconds: f64,
+}
+
+impl RunCost {
+    /// Adds one run.
+    pub fn add(&mut self, steps: usize, simulated: f64, wall_seconds: f64) {
+        self.runs += 1;
+        self.steps += steps;
+        self.simulated += simulated;
+        self.wall_seconds += wall_seconds;
+    }
+
+    /// Adds a finished run.
+    pub fn add_run(&mut self, s: &crate::run::RunSummary) {
+        self.add(s.steps, s.time, s.wall_seconds);
+    }
+
+    /// One line for the report, or `None` when the study ran no simulation.
+    pub fn line(&self) -> Option<String> {
+        (self.runs > 0 && self.simulated > 0.0).then(|| {
+            format!(
+                "Time to solution: {} runs, {} steps, {:.4e} s simulated in {:.1} s of wall time ({:.3e} s of wall time per simulated second, {:.2} ms a step).",
+                self.runs,
+                self.steps,
+                self.simulated,
+                self.wall_seconds,
+                self.wall_seconds / self.simulated,
+                1e3 * self.wall_seconds / self.steps.max(1) as f64
+            )
+        })
+    }
 }
 
 /// Options of the studies.
@@ -110,5 +152,22 @@ fn quiet(dir: &Path) -> RunOptions {
         out_dir: dir.to_path_buf(),
         quiet: true,
         frames: false,
+    }
+}
+
+#[cfg(test)]
+mod cost_tests {
+    use super::RunCost;
+
+    #[test]
+    fn the_cost_line_gives_wall_time_per_simulated_second() {
+        assert_eq!(RunCost::default().line(), None);
+        let mut c = RunCost::default();
+        c.add(10, 0.25, 1.0);
+        c.add(30, 0.25, 1.0);
+        let line = c.line().unwrap();
+        assert!(line.contains("2 runs, 40 steps"), "{line}");
+        assert!(line.contains("4.000e0 s of wall time per simulated second"), "{line}");
+        assert!(line.contains("50.00 ms a step"), "{line}");
     }
 }

@@ -277,6 +277,16 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         for &sigma in &OSC_SIGMAS {
             let spec = OscillationSpec::linear(model, sigma, ratio, periods);
             let tr = run_oscillation(&spec, &dir)?;
+            out.cost.add(
+                tr.steps,
+                tr.time.last().copied().unwrap_or(0.0),
+                tr.wall_seconds,
+            );
+            out.cost.add(
+                tr.steps,
+                tr.time.last().copied().unwrap_or(0.0),
+                tr.wall_seconds,
+            );
             let lost = tr.amplitude() > MAX_LINEAR_AMPLITUDE;
             let raw_fit = if tr.error.is_none() && !lost {
                 tr.period_fit()
@@ -488,6 +498,11 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
     spec.u0 = 0.6;
     spec.end = periods * damped_period(sigma, mu, rho, r);
     let tr = run_oscillation(&spec, &dir)?;
+    out.cost.add(
+        tr.steps,
+        tr.time.last().copied().unwrap_or(0.0),
+        tr.wall_seconds,
+    );
     let fit = if tr.error.is_none() {
         tr.period_fit()
     } else {

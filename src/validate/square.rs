@@ -35,7 +35,7 @@ pub fn square(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         let mut first_force: Option<(Vec<Vector<2>>, Vec<Vector<2>>)> = None;
         let mut p_end = 0.0;
         let start = Instant::now();
-        run(&case, &quiet(&opts.out_dir.join("runs")), |sim, _| {
+        let summary = run(&case, &quiet(&opts.out_dir.join("runs")), |sim, _| {
             ke.push((sim.time, sim.particles.kinetic_energy()));
             if next < times.len() && sim.time >= times[next] - 1e-12 {
                 snapshots.push(sim.particles.pos.clone());
@@ -50,6 +50,7 @@ pub fn square(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             p_end = sim.center_pressure(0.5 * equivalent_radius(sim));
         })
         .map_err(std::io::Error::other)?;
+        out.cost.add_run(&summary);
         let peak = ke.iter().map(|k| k.1).fold(0.0, f64::max);
         let last = ke.last().map(|k| k.1).unwrap_or(0.0);
         let _ = writeln!(

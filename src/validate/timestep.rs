@@ -43,6 +43,11 @@ pub fn timestep(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         let mut first_bad = f64::NAN;
         for &c in &TIMESTEP_MULTIPLES {
             let tr = run_oscillation(&OscillationSpec::timestep(model, ratio, c), &dir)?;
+            out.cost.add(
+                tr.steps,
+                tr.time.last().copied().unwrap_or(0.0),
+                tr.wall_seconds,
+            );
             let ke = tr.peak_kinetic_energy_ratio();
             let stable = tr.error.is_none() && ke <= 2.0;
             let outcome = match &tr.error {
