@@ -1,8 +1,11 @@
 //! End-to-end physics of the projection solver (no surface tension).
 
+mod support;
+
 use meniscus::case::{self, Case};
-use meniscus::run::{RunOptions, run};
+use meniscus::run::run;
 use std::path::PathBuf;
+use support::{parse, quiet, slope};
 
 fn load(path: &str) -> Case<2> {
     let root = env!("CARGO_MANIFEST_DIR");
@@ -10,27 +13,6 @@ fn load(path: &str) -> Case<2> {
         .unwrap()
         .validate::<2>("test")
         .unwrap()
-}
-
-fn parse(text: &str) -> Case<2> {
-    case::parse(text).unwrap().validate::<2>("test").unwrap()
-}
-
-fn quiet(name: &str) -> RunOptions {
-    RunOptions {
-        out_dir: std::env::temp_dir().join(format!("meniscus-test-{name}-{}", std::process::id())),
-        quiet: true,
-        frames: false,
-    }
-}
-
-/// Least-squares slope of `y` against `x`.
-fn slope(x: &[f64], y: &[f64]) -> f64 {
-    let n = x.len() as f64;
-    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
-    sxy / sxx
 }
 
 #[test]

@@ -2,32 +2,14 @@
 //! against the analytic Taylor–Green decay at ten times the explicit step limit, and against the
 //! explicit term on the oscillating drop and the square droplet.
 
-use meniscus::case::{self, Case};
-use meniscus::run::{RunOptions, run};
+mod support;
+
+use meniscus::case;
+use meniscus::run::run;
 use meniscus::validate::{OscillationSpec, run_oscillation};
 use meniscus::viscosity::ViscositySolver;
 use std::path::PathBuf;
-
-fn parse(text: &str) -> Case<2> {
-    case::parse(text).unwrap().validate::<2>("test").unwrap()
-}
-
-fn quiet(name: &str) -> RunOptions {
-    RunOptions {
-        out_dir: std::env::temp_dir().join(format!("meniscus-visc-{name}-{}", std::process::id())),
-        quiet: true,
-        frames: false,
-    }
-}
-
-/// Least-squares slope of `y` against `x`.
-fn slope(x: &[f64], y: &[f64]) -> f64 {
-    let n = x.len() as f64;
-    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
-    sxy / sxx
-}
+use support::{parse, quiet, slope};
 
 /// Taylor–Green vortices, L = 1, 100 x 100 particles (h = dx = 0.01), nu = 0.1, U = 0.1
 /// (Re = 1), without shifting. The explicit limit `0.125 h^2 / nu = 1.25e-4` is the binding one

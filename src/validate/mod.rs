@@ -167,7 +167,10 @@ mod cost_tests {
         c.add(30, 0.25, 1.0);
         let line = c.line().unwrap();
         assert!(line.contains("2 runs, 40 steps"), "{line}");
-        assert!(line.contains("4.000e0 s of wall time per simulated second"), "{line}");
+        assert!(
+            line.contains("4.000e0 s of wall time per simulated second"),
+            "{line}"
+        );
         assert!(line.contains("50.00 ms a step"), "{line}");
     }
 }
