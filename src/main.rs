@@ -242,6 +242,7 @@ fn read_particles(path: &Path) -> Result<(usize, Vec<Vec<f64>>)> {
         None => vec![ix, iy],
     };
     let mut pts = Vec::new();
+    let mut line_of = Vec::new();
     for (n, line) in lines {
         let fields: Vec<&str> = line.split(',').map(|f| f.trim()).collect();
         let mut p = Vec::with_capacity(idx.len());
@@ -266,12 +267,34 @@ fn read_particles(path: &Path) -> Result<(usize, Vec<Vec<f64>>)> {
             p.push(v);
         }
         pts.push(p);
+        line_of.push(n + 1);
     }
     if pts.len() < 8 {
         bail!(
             "{}: {} particles: need at least 8",
             path.display(),
             pts.len()
+        );
+    }
+    // Two particles at one point make the colour count it twice and say nothing of an
+    // interface: most often a file holding two copies of the same set.
+    let mut order: Vec<usize> = (0..pts.len()).collect();
+    order.sort_by(|&a, &b| {
+        pts[a]
+            .iter()
+            .zip(&pts[b])
+            .map(|(x, y)| x.total_cmp(y))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    if let Some(w) = order.windows(2).find(|w| pts[w[0]] == pts[w[1]]) {
+        let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
+        bail!(
+            "{}: lines {} and {} hold the same point {:?}: coincident particles",
+            path.display(),
+            line_of[a],
+            line_of[b],
+            pts[a]
         );
     }
     Ok((idx.len(), pts))

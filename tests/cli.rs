@@ -200,4 +200,19 @@ fn reconstruct_reports_curvature_of_a_circle_and_names_bad_lines() {
         err.contains("line") && err.contains("not a number"),
         "{err}"
     );
+
+    // The same set twice over: coincident particles, named by their lines.
+    let body: String = csv.lines().skip(1).map(|l| format!("{l}\n")).collect();
+    std::fs::write(&input, format!("{csv}{body}")).unwrap();
+    let o = meniscus()
+        .args(["reconstruct", "--particles", input.to_str().unwrap()])
+        .args(["--spacing", "1", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("coincident") && err.lines().count() == 1,
+        "{err}"
+    );
 }

@@ -54,6 +54,10 @@ pub enum InterfaceError {
     },
     #[error("invalid input: {0}")]
     InvalidInput(&'static str),
+    #[error(
+        "no particle is inside the fluid (largest C_sph {max_colour:.3}, below {NO_INTERIOR_COLOUR}): the set is thinner than the kernel support, so it has no interface to reconstruct"
+    )]
+    NoInterior { max_colour: f64 },
     #[error("the RBF system could not be solved (non-finite solution)")]
     SolveFailed,
 }
@@ -384,6 +388,12 @@ pub fn reconstruct_with_neighbors<const D: usize>(
     reconstruct_from(&sampler, positions, c_sph, grad_c_sph, params)
 }
 
+/// Below this largest colour no particle has the fluid all around it: a line or a sliver of
+/// particles thinner than the kernel support, whose `C_sph = C_I` contour is not an interface.
+/// Quintic kernel, `h = dx`, strips of lattice rows: one row 0.56, two 0.77, three 0.99; a
+/// lattice drop's interior 1.
+pub const NO_INTERIOR_COLOUR: f64 = 0.9;
+
 /// The reconstruction once the colour and its gradient at the particles are known.
 fn reconstruct_from<const D: usize>(
     sampler: &ColorSampler<'_, D>,
@@ -392,6 +402,10 @@ fn reconstruct_from<const D: usize>(
     grad_c_sph: Vec<Vector<D>>,
     p: &ReconstructionParams,
 ) -> Result<Reconstruction<D>, InterfaceError> {
+    let max_colour = c_sph.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    if max_colour < NO_INTERIOR_COLOUR {
+        return Err(InterfaceError::NoInterior { max_colour });
+    }
     let candidate: Vec<bool> = grad_c_sph
         .iter()
         .map(|g| g.norm() * p.h > p.band_threshold)

@@ -758,3 +758,23 @@ fn colour_from_the_neighbour_list_matches_the_sampler() {
         assert!((g[i] - gs).norm() < 1e-6, "gradient {} vs {gs}", g[i]);
     }
 }
+
+/// A strip of particles thinner than the kernel support has no interior and so no interface:
+/// one clear error, never a fit of noise; three rows have an interior and are reconstructed.
+#[test]
+fn a_sliver_without_interior_is_refused() {
+    let strip = |rows: usize| -> Vec<Vector<2>> {
+        (0..rows)
+            .flat_map(|i| (0..40).map(move |j| Vector::<2>::new(i as f64, j as f64)))
+            .collect()
+    };
+    for rows in [1, 2] {
+        let e = reconstruct(&strip(rows), &ReconstructionParams::new(1.0)).unwrap_err();
+        assert!(
+            matches!(e, InterfaceError::NoInterior { .. }),
+            "{rows} rows: {e}"
+        );
+        assert!(e.to_string().contains("thinner than the kernel support"));
+    }
+    assert!(reconstruct(&strip(3), &ReconstructionParams::new(1.0)).is_ok());
+}
