@@ -35,8 +35,9 @@
 //! Measured on the square droplet (`cases/square_droplet.toml`, 1225 particles, mu = 0.3,
 //! `dt nu / h^2` = 0.54 at the capillary limit, 4.3 times the explicit bound): 12.7 CG
 //! iterations a step (10-17) to the relative residual 1e-10 from the explicit predictor's `v*`
-//! (14.5 from `v^n`), Morris's form; the steps fall from 1291 to 302 and the run from 14-15 s to
-//! 4.3 s. On Taylor–Green at ten explicit limits (`tests/viscosity.rs`), 5.9 iterations a step.
+//! (14.5 from `v^n`), Morris's form; the steps fall from 1291 to 302 and the run from
+//! 10.7-11.0 s to 3.3-3.7 s (2 cores). On Taylor–Green at ten explicit limits
+//! (`tests/viscosity.rs`), 5.9 iterations a step.
 //! The kinetic-energy peak of the square droplet is 2.5% low and 1.4% late against the explicit
 //! run at the capillary limit, within 0.1% at the explicit run's step (see `docs/method.md`).
 //!
