@@ -3,7 +3,6 @@
 use super::color::C_INTERFACE;
 use crate::Vector;
 use rayon::prelude::*;
-use std::collections::HashMap;
 
 /// One contour line; `closed` when it returns to its start.
 #[derive(Clone, Debug, PartialEq)]
@@ -175,55 +174,69 @@ fn cell_segments(
 }
 
 /// Joins segments through their shared edges into polylines.
+///
+/// An edge holds one crossing, and each of the (at most) two cells beside it gives it at most one
+/// segment, so every segment end has at most one partner. The partners are found by sorting the
+/// ends by edge: a hash map of the ends cost more than the marching itself on long contours.
 fn join_segments(segments: &[Segment]) -> Contour {
-    let mut at: HashMap<EdgeId, Vec<usize>> = HashMap::new();
-    let mut point: HashMap<EdgeId, Vector<2>> = HashMap::new();
-    for (s, seg) in segments.iter().enumerate() {
-        for (e, x) in seg {
-            at.entry(*e).or_default().push(s);
-            point.insert(*e, *x);
+    // Ends as (edge, segment, side), sorted by edge, then partner[2 s + side] = the other
+    // segment's end on the same edge.
+    let mut ends: Vec<(EdgeId, usize)> = segments
+        .iter()
+        .enumerate()
+        .flat_map(|(s, seg)| [(seg[0].0, 2 * s), (seg[1].0, 2 * s + 1)])
+        .collect();
+    ends.sort_unstable();
+    let mut partner = vec![usize::MAX; 2 * segments.len()];
+    for w in ends.windows(2) {
+        if w[0].0 == w[1].0 {
+            partner[w[0].1] = w[1].1;
+            partner[w[1].1] = w[0].1;
         }
     }
     let mut used = vec![false; segments.len()];
     let mut polylines = Vec::new();
-    let other = |s: usize, e: EdgeId| {
-        if segments[s][0].0 == e {
-            segments[s][1].0
-        } else {
-            segments[s][0].0
-        }
-    };
     for start in 0..segments.len() {
         if used[start] {
             continue;
         }
         used[start] = true;
-        let mut chain: Vec<EdgeId> = vec![segments[start][0].0, segments[start][1].0];
-        // Extend forward, then backward.
-        for backward in [false, true] {
-            loop {
-                let end = if backward {
-                    chain[0]
-                } else {
-                    *chain.last().unwrap()
-                };
-                let next = at[&end].iter().copied().find(|&s| !used[s]);
-                let Some(s) = next else { break };
-                used[s] = true;
-                let e = other(s, end);
-                if backward {
-                    chain.insert(0, e);
-                } else {
-                    chain.push(e);
+        // Walk forward from the start's second end, then backward from its first.
+        let mut forward = vec![segments[start][0].1, segments[start][1].1];
+        let mut closed = false;
+        let mut end = 2 * start + 1;
+        while let Some(&next) = partner.get(end).filter(|&&p| p != usize::MAX) {
+            let s = next / 2;
+            if used[s] {
+                closed = s == start;
+                break;
+            }
+            used[s] = true;
+            // Leave by the segment's other end.
+            end = next ^ 1;
+            forward.push(segments[s][end % 2].1);
+        }
+        let mut backward = Vec::new();
+        if !closed {
+            let mut end = 2 * start;
+            while let Some(&next) = partner.get(end).filter(|&&p| p != usize::MAX) {
+                let s = next / 2;
+                if used[s] {
+                    break;
                 }
+                used[s] = true;
+                end = next ^ 1;
+                backward.push(segments[s][end % 2].1);
             }
         }
-        let closed = chain.len() > 2 && chain.first() == chain.last();
         if closed {
-            chain.pop();
+            // The last point is the first one again.
+            forward.pop();
         }
+        backward.reverse();
+        backward.extend(forward);
         polylines.push(Polyline {
-            points: chain.into_iter().map(|e| point[&e]).collect(),
+            points: backward,
             closed,
         });
     }
