@@ -115,15 +115,16 @@ pub fn run_case_file(
         opts: &RunOptions,
     ) -> Result<RunSummary, CaseRunError> {
         let c = file.validate::<D>(name)?;
+        let mut sim = c.build();
         if !opts.quiet {
             eprintln!(
                 "{}: {} particles, {D}D, to t = {:e} s",
                 c.name,
-                c.particles().len(),
+                sim.particles.len(),
                 c.end_time
             );
         }
-        Ok(run(&c, opts, |_, _| {})?)
+        Ok(run_simulation(&mut sim, &c, opts, &mut |_, _| {})?)
     }
     match file.dimension {
         2 => go::<2>(file, name, opts),

@@ -30,88 +30,16 @@ pub struct Contour {
     pub length: f64,
 }
 
-/// Coarse cells per side of the narrow-band sampling in [`sample_near_level`].
+/// Coarse cells per side of the narrow-band sampling in [`colour_contour_near`].
 const COARSE: usize = 4;
 
-/// [`sample_near_level`]'s margin for colour fields (values 0 to 1, level 0.5) on a grid of
-/// spacing `h / 4` or finer: `1 / 8` with a factor 2 to spare.
+/// [`colour_contour_near`]'s margin for colour fields (values 0 to 1, level 0.5) on a grid of
+/// spacing `h / 4` or finer. A coarse cell is refined only where its corner values come within
+/// this of the level; elsewhere no contour can cross it, because within a cell of side `L` the
+/// field departs from the bilinear interpolant of its corners by about `L^2 |f''| / 8`, and a
+/// colour field bends on the scale `h` (`|f''| h^2 <= 1`): with `L = h`, `1 / 8`, here with a
+/// factor 2 to spare.
 pub const COLOUR_MARGIN: f64 = 0.25;
-
-/// Samples `f` on the `ny x nx` grid of nodes `lo + (i, j) * spacing` for [`marching_squares`],
-/// evaluating it only near the level set: first on a grid `COARSE` (4) times coarser, then at the
-/// fine nodes of the coarse cells whose corner values come within `margin` of `level`. Elsewhere
-/// the fine values are the bilinear interpolation of the coarse corners, which all lie on one
-/// side of `level` by more than `margin`, so no contour appears there. `margin` must bound how
-/// far `f` departs from that bilinear interpolant within one coarse cell of side `L`, about
-/// `L^2 |f''| / 8`: for a colour field, which bends on the scale `h` (`|f''| h^2 <= 1`), and a
-/// fine grid at `h / 4` (`L = h`), [`COLOUR_MARGIN`].
-///
-/// A full grid at `dx / 4` over a drop evaluates the field 16 times per particle; this one about
-/// once, plus the band: the interface length of every step cost more than the reconstruction.
-pub fn sample_near_level(
-    f: impl Fn(&Vector<2>) -> f64 + Sync,
-    nx: usize,
-    ny: usize,
-    lo: Vector<2>,
-    spacing: f64,
-    level: f64,
-    margin: f64,
-) -> Vec<f64> {
-    let cx = (nx - 1).div_ceil(COARSE) + 1;
-    let cy = (ny - 1).div_ceil(COARSE) + 1;
-    let coarse_spacing = spacing * COARSE as f64;
-    let coarse: Vec<f64> = (0..cx * cy)
-        .into_par_iter()
-        .map(|id| f(&(lo + Vector::<2>::new((id % cx) as f64, (id / cx) as f64) * coarse_spacing)))
-        .collect();
-    let cv = |i: usize, j: usize| coarse[j.min(cy - 1) * cx + i.min(cx - 1)];
-    (0..nx * ny)
-        .into_par_iter()
-        .map(|id| {
-            let (i, j) = (id % nx, id / nx);
-            let (ci, cj) = ((i / COARSE).min(cx - 2), (j / COARSE).min(cy - 2));
-            let corners = [
-                cv(ci, cj),
-                cv(ci + 1, cj),
-                cv(ci, cj + 1),
-                cv(ci + 1, cj + 1),
-            ];
-            let lo_c = corners.iter().cloned().fold(f64::INFINITY, f64::min);
-            let hi_c = corners.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            let x = lo + Vector::<2>::new(i as f64, j as f64) * spacing;
-            if lo_c < level + margin && hi_c > level - margin {
-                return f(&x);
-            }
-            let u = (i - ci * COARSE) as f64 / COARSE as f64;
-            let v = (j - cj * COARSE) as f64 / COARSE as f64;
-            (1.0 - v) * ((1.0 - u) * corners[0] + u * corners[1])
-                + v * ((1.0 - u) * corners[2] + u * corners[3])
-        })
-        .collect()
-}
-
-/// The contour `C = C_I` of a colour field `f` (values 0 to 1, slope on the scale `h`) on the
-/// `ny x nx` grid of nodes `lo + (i, j) * spacing`: sampled near the level only
-/// ([`sample_near_level`]) when the grid is fine enough for [`COLOUR_MARGIN`] (`spacing <= h / 4`),
-/// else at every node.
-pub fn colour_contour(
-    f: impl Fn(&Vector<2>) -> f64 + Sync,
-    nx: usize,
-    ny: usize,
-    lo: Vector<2>,
-    spacing: f64,
-    h: f64,
-) -> Contour {
-    let values = if spacing <= 0.25 * h {
-        sample_near_level(f, nx, ny, lo, spacing, C_INTERFACE, COLOUR_MARGIN)
-    } else {
-        (0..nx * ny)
-            .into_par_iter()
-            .map(|id| f(&(lo + Vector::<2>::new((id % nx) as f64, (id / nx) as f64) * spacing)))
-            .collect()
-    };
-    marching_squares(&values, nx, ny, lo, spacing, C_INTERFACE)
-}
 
 /// Identifies a crossing by the grid edge it lies on: (i, j, 0) horizontal from node (i, j),
 /// (i, j, 1) vertical; shared by the two cells on either side, which is what joins segments.
@@ -282,7 +210,7 @@ pub fn marching_squares(
 ///
 /// Only the coarse cells (side `COARSE spacing` when `spacing <= h / 4`, else `spacing`) within
 /// `2 h` of a seed are visited, and of those only the ones whose corner values come within
-/// [`COLOUR_MARGIN`] of the level are refined, as in [`sample_near_level`]. The seeds must come
+/// [`COLOUR_MARGIN`] of the level are refined. The seeds must come
 /// within `2 h` of every part of the contour that is wanted (band particles, or particles with a
 /// steep colour gradient, do): the cost is then linear in the length of the interface, where a
 /// grid over the drop's bounding box costs its area.
