@@ -324,7 +324,7 @@ fn reconstruct_cmd<const D: usize>(
     let mut header: Vec<String> = axes[..D].iter().map(|s| s.to_string()).collect();
     header.extend(["c_sph".into(), "c_rbf".into()]);
     header.extend(axes[..D].iter().map(|a| format!("n{a}")));
-    header.extend(["kappa".into(), "band".into()]);
+    header.extend(["kappa".into(), "band".into(), "unresolved".into()]);
     let mut s = header.join(",") + "\n";
     for (i, x) in pts.iter().enumerate() {
         let band = rec.in_band[i];
@@ -335,6 +335,11 @@ fn reconstruct_cmd<const D: usize>(
         row.extend((0..D).map(|a| format!("{:e}", rec.normal[i][a])));
         row.push(format!("{:e}", rec.kappa[i]));
         row.push(if band { "1".into() } else { "0".into() });
+        row.push(if rec.unresolved[i] {
+            "1".into()
+        } else {
+            "0".into()
+        });
         let _ = writeln!(s, "{}", row.join(","));
     }
     std::fs::write(files.out, s)
@@ -367,6 +372,8 @@ fn reconstruct_cmd<const D: usize>(
             "spacing": params.spacing,
             "h": params.h,
             "band_particles": band.len(),
+            "interfaces": rec.interfaces,
+            "unresolved_particles": rec.unresolved.iter().filter(|&&u| u).count(),
             "mean_kappa": mean_kappa,
             "seconds": seconds,
             "scipy": format!("RBFInterpolator(points, c, kernel='cubic', degree={}, smoothing=rho) reproduces c_rbf of the global solver (rho is null for the adaptive solver, whose fits are least-squares conics)", params.poly_degree),
@@ -378,13 +385,21 @@ fn reconstruct_cmd<const D: usize>(
         draw_reconstruction(&rec, &pts, path)?;
     }
     println!(
-        "{} particles, {} in the band, {} data points, mean curvature {:.4e}, {:.1} ms",
+        "{} particles, {} in the band, {} data points, {} interface{}, mean curvature {:.4e}, {:.1} ms",
         pts.len(),
         band.len(),
         rec.data_points.len(),
+        rec.interfaces,
+        if rec.interfaces == 1 { "" } else { "s" },
         mean_kappa,
         1e3 * seconds
     );
+    let unresolved = rec.unresolved.iter().filter(|&&u| u).count();
+    if unresolved > 0 {
+        eprintln!(
+            "warning: {unresolved} particles lie where two interfaces are closer than the kernel support, or in a piece with no interior (column `unresolved`): their curvature is not that of one interface alone"
+        );
+    }
     Ok(())
 }
 

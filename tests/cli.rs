@@ -148,7 +148,10 @@ fn reconstruct_reports_curvature_of_a_circle_and_names_bad_lines() {
     assert!(status.success());
     let text = std::fs::read_to_string(&out).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next().unwrap(), "x,y,c_sph,c_rbf,nx,ny,kappa,band");
+    assert_eq!(
+        lines.next().unwrap(),
+        "x,y,c_sph,c_rbf,nx,ny,kappa,band,unresolved"
+    );
     let (mut n, mut sum) = (0, 0.0);
     for l in lines {
         let f: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();

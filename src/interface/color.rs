@@ -4,6 +4,7 @@ use crate::Vector;
 use crate::kernel::{AnyKernel, Kernel};
 use crate::neighbors::{CellGrid, NeighborList};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// The colour level that defines the interface, `C_I` (paper Section IV: the mean of the two colours).
 pub const C_INTERFACE: f64 = 0.5;
@@ -15,21 +16,41 @@ pub const C_INTERFACE: f64 = 0.5;
 /// where particles near the free surface have a low summation density.
 pub struct ColorSampler<'a, const D: usize> {
     positions: &'a [Vector<D>],
-    grid: CellGrid<D>,
+    grid: Arc<CellGrid<D>>,
     kernel: AnyKernel,
     volume: f64,
+    /// Only the particles with this cluster label colour the field.
+    only: Option<(&'a [u32], u32)>,
 }
 
 impl<'a, const D: usize> ColorSampler<'a, D> {
     /// Sampler over `positions` with nominal spacing `spacing` (so `V_n = spacing^D`).
     pub fn new(positions: &'a [Vector<D>], kernel: AnyKernel, spacing: f64) -> Self {
-        let grid = CellGrid::new(positions, kernel.support());
+        let grid = Arc::new(CellGrid::new(positions, kernel.support()));
         Self {
             positions,
             grid,
             kernel,
             volume: spacing.powi(D as i32),
+            only: None,
         }
+    }
+
+    /// The colour of the particles labelled `label` in `labels` alone (one per position), with
+    /// the same search grid.
+    pub fn of_cluster(&self, labels: &'a [u32], label: u32) -> Self {
+        Self {
+            positions: self.positions,
+            grid: Arc::clone(&self.grid),
+            kernel: self.kernel,
+            volume: self.volume,
+            only: Some((labels, label)),
+        }
+    }
+
+    #[inline]
+    fn counts(&self, j: usize) -> bool {
+        self.only.is_none_or(|(l, k)| l[j] == k)
     }
 
     /// The kernel used for sampling.
@@ -41,8 +62,10 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
     pub fn value(&self, x: &Vector<D>) -> f64 {
         let mut c = 0.0;
         self.grid
-            .for_each_near(self.positions, x, self.kernel.support(), |_, _, r| {
-                c += self.kernel.w(r);
+            .for_each_near(self.positions, x, self.kernel.support(), |j, _, r| {
+                if self.counts(j) {
+                    c += self.kernel.w(r);
+                }
             });
         c * self.volume
     }
@@ -52,9 +75,11 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
         let mut c = 0.0;
         let mut g = Vector::<D>::zeros();
         self.grid
-            .for_each_near(self.positions, x, self.kernel.support(), |_, d, r| {
-                c += self.kernel.w(r);
-                g += self.kernel.grad_w(&d, r);
+            .for_each_near(self.positions, x, self.kernel.support(), |j, d, r| {
+                if self.counts(j) {
+                    c += self.kernel.w(r);
+                    g += self.kernel.grad_w(&d, r);
+                }
             });
         (c * self.volume, g * self.volume)
     }
@@ -102,6 +127,17 @@ pub fn colour_at_particles<const D: usize>(
     kernel: &AnyKernel,
     spacing: f64,
 ) -> (Vec<f64>, Vec<Vector<D>>) {
+    colour_of_clusters(nl, kernel, spacing, None)
+}
+
+/// [`colour_at_particles`] with each particle coloured by the particles of its own cluster
+/// alone when `labels` (one per particle) are given.
+pub fn colour_of_clusters<const D: usize>(
+    nl: &NeighborList<D>,
+    kernel: &AnyKernel,
+    spacing: f64,
+    labels: Option<&[u32]>,
+) -> (Vec<f64>, Vec<Vector<D>>) {
     let volume = spacing.powi(D as i32);
     (0..nl.len())
         .into_par_iter()
@@ -109,8 +145,10 @@ pub fn colour_at_particles<const D: usize>(
             let mut c = kernel.w(0.0);
             let mut g = Vector::<D>::zeros();
             for p in nl.of(i) {
-                c += kernel.w(p.r());
-                g += p.grad_w();
+                if labels.is_none_or(|l| l[p.j()] == l[i]) {
+                    c += kernel.w(p.r());
+                    g += p.grad_w();
+                }
             }
             (c * volume, g * volume)
         })

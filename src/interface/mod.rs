@@ -10,6 +10,7 @@
 
 pub mod adaptive;
 pub mod color;
+pub mod components;
 pub mod contour;
 pub mod curvature;
 pub mod data_points;
@@ -204,6 +205,8 @@ impl ReconstructionParams {
 pub enum Fit<const D: usize> {
     Global(CubicRbf<D>),
     Local(PartitionOfUnity<D>),
+    /// One fit per interface ([`components`]), each used nearest its own interface points.
+    Split(Box<components::SplitFit<D>>),
 }
 
 impl<const D: usize> Fit<D> {
@@ -212,6 +215,7 @@ impl<const D: usize> Fit<D> {
         match self {
             Fit::Global(f) => f.eval(x),
             Fit::Local(f) => f.eval(x),
+            Fit::Split(f) => f.eval(x),
         }
     }
     /// `C_rbf(x)`.
@@ -219,6 +223,7 @@ impl<const D: usize> Fit<D> {
         match self {
             Fit::Global(f) => f.value(x),
             Fit::Local(f) => f.value(x),
+            Fit::Split(f) => f.value(x),
         }
     }
 }
@@ -239,6 +244,13 @@ pub struct Reconstruction<const D: usize> {
     pub c_rbf: Vec<f64>,
     /// Where `normal` and `kappa` were evaluated (the particle itself outside the band).
     pub eval_points: Vec<Vector<D>>,
+    /// Particles whose curvature cannot be told apart from another interface's: a band
+    /// particle within the kernel support of two interfaces of its cluster (a film or thread
+    /// thinner than the support), or any particle of a cluster with no interior (a sliver, a
+    /// lone particle), which gets no curvature.
+    pub unresolved: Vec<bool>,
+    /// Number of interfaces fitted, each on its own ([`components`]).
+    pub interfaces: usize,
     /// `rho` in `dx`-scaled coordinates; `rho_scaled * dx^3` in input units (infinite for
     /// [`SolverKind::Adaptive`], whose fits are least-squares conics).
     pub rho_scaled: f64,
@@ -330,11 +342,20 @@ pub fn reconstruct<const D: usize>(
     let p = params;
     let kernel = AnyKernel::new(p.kernel, p.h, D);
     let sampler = ColorSampler::new(positions, kernel, p.spacing);
-    let (c_sph, grad_c_sph): (Vec<f64>, Vec<Vector<D>>) = positions
-        .par_iter()
-        .map(|x| sampler.value_and_gradient(x))
-        .unzip();
-    reconstruct_from(&sampler, positions, c_sph, grad_c_sph, p)
+    let clusters = components::label_within(positions, components::CLUSTER_LINK * p.spacing);
+    let (c_sph, grad_c_sph): (Vec<f64>, Vec<Vector<D>>) = if clusters.1 > 1 {
+        positions
+            .par_iter()
+            .zip(&clusters.0)
+            .map(|(x, &k)| sampler.of_cluster(&clusters.0, k).value_and_gradient(x))
+            .unzip()
+    } else {
+        positions
+            .par_iter()
+            .map(|x| sampler.value_and_gradient(x))
+            .unzip()
+    };
+    reconstruct_from(&sampler, positions, (c_sph, grad_c_sph), &clusters, p)
 }
 
 /// The checks of [`reconstruct`]'s parameters and input.
@@ -379,13 +400,16 @@ pub fn reconstruct_with_neighbors<const D: usize>(
     params: &ReconstructionParams,
 ) -> Result<Reconstruction<D>, InterfaceError> {
     let kernel = AnyKernel::new(params.kernel, params.h, D);
-    if nl.len() != positions.len() || nl.support() != kernel.support() {
+    let link = components::CLUSTER_LINK * params.spacing;
+    if nl.len() != positions.len() || nl.support() != kernel.support() || link > nl.support() {
         return reconstruct(positions, params);
     }
     check_params(positions, params)?;
     let sampler = ColorSampler::new(positions, kernel, params.spacing);
-    let (c_sph, grad_c_sph) = color::colour_at_particles(nl, &kernel, params.spacing);
-    reconstruct_from(&sampler, positions, c_sph, grad_c_sph, params)
+    let clusters = components::label_from_list(nl, link);
+    let labels = (clusters.1 > 1).then_some(clusters.0.as_slice());
+    let colour = color::colour_of_clusters(nl, &kernel, params.spacing, labels);
+    reconstruct_from(&sampler, positions, colour, &clusters, params)
 }
 
 /// Below this largest colour no particle has the fluid all around it: a line or a sliver of
@@ -394,14 +418,87 @@ pub fn reconstruct_with_neighbors<const D: usize>(
 /// lattice drop's interior 1.
 pub const NO_INTERIOR_COLOUR: f64 = 0.9;
 
-/// The reconstruction once the colour and its gradient at the particles are known.
+/// One cluster's data points and the fits of its interfaces (with their interface points).
+struct ClusterFits<const D: usize> {
+    points: Vec<Vector<D>>,
+    values: Vec<f64>,
+    fits: Vec<(Fit<D>, Vec<Vector<D>>, f64)>,
+}
+
+/// The data points of one cluster (`idx`: its particles, `None` for every particle) and a fit
+/// per interface ([`components::label_interfaces`]).
+fn fit_cluster<const D: usize>(
+    sampler: &ColorSampler<'_, D>,
+    positions: &[Vector<D>],
+    colour: (&[f64], &[Vector<D>]),
+    idx: Option<&[usize]>,
+    p: &ReconstructionParams,
+) -> Result<ClusterFits<D>, InterfaceError> {
+    let dp = match idx {
+        None => data_points::place(sampler, positions, colour, p.spacing, p.placement)?,
+        Some(idx) => {
+            let pos: Vec<Vector<D>> = idx.iter().map(|&i| positions[i]).collect();
+            let c: Vec<f64> = idx.iter().map(|&i| colour.0[i]).collect();
+            let g: Vec<Vector<D>> = idx.iter().map(|&i| colour.1[i]).collect();
+            data_points::place(sampler, &pos, (&c, &g), p.spacing, p.placement)?
+        }
+    };
+    let tangential = match p.placement {
+        Placement::Normal {
+            tangential_spacing, ..
+        } => tangential_spacing,
+        Placement::Grid { .. } => 1.0,
+    };
+    let link = components::INTERFACE_LINK * tangential * p.spacing;
+    let (labels, count) = components::label_interfaces(&dp.points, &dp.values, link);
+    let mut fits = Vec::new();
+    let mut first_err = None;
+    for k in 0..count as u32 {
+        let (pts, vals): (Vec<Vector<D>>, Vec<f64>) = if count == 1 {
+            (dp.points.clone(), dp.values.clone())
+        } else {
+            (0..dp.points.len())
+                .filter(|&j| labels[j] == k)
+                .map(|j| (dp.points[j], dp.values[j]))
+                .unzip()
+        };
+        let on_level: Vec<Vector<D>> = pts
+            .iter()
+            .zip(&vals)
+            .filter(|(_, v)| (**v - C_INTERFACE).abs() < 1e-12)
+            .map(|(x, _)| *x)
+            .collect();
+        match fit_data(&pts, &vals, p) {
+            Ok((fit, rho)) => {
+                let on = if on_level.is_empty() { pts } else { on_level };
+                fits.push((fit, on, rho));
+            }
+            Err(e) => {
+                first_err.get_or_insert(e);
+            }
+        }
+    }
+    if fits.is_empty() {
+        return Err(first_err.unwrap_or(InterfaceError::NoInterface));
+    }
+    Ok(ClusterFits {
+        points: dp.points,
+        values: dp.values,
+        fits,
+    })
+}
+
+/// The reconstruction once the colour and its gradient at the particles are known; `clusters`
+/// are the particles' cluster labels and their count ([`components`]), the colour that of each
+/// particle's own cluster.
 fn reconstruct_from<const D: usize>(
     sampler: &ColorSampler<'_, D>,
     positions: &[Vector<D>],
-    c_sph: Vec<f64>,
-    grad_c_sph: Vec<Vector<D>>,
+    colour: (Vec<f64>, Vec<Vector<D>>),
+    clusters: &(Vec<u32>, usize),
     p: &ReconstructionParams,
 ) -> Result<Reconstruction<D>, InterfaceError> {
+    let (c_sph, grad_c_sph) = colour;
     let max_colour = c_sph.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     if max_colour < NO_INTERIOR_COLOUR {
         return Err(InterfaceError::NoInterior { max_colour });
@@ -413,36 +510,109 @@ fn reconstruct_from<const D: usize>(
     if !candidate.iter().any(|&b| b) {
         return Err(InterfaceError::NoInterface);
     }
-    let dp = data_points::place(
-        sampler,
-        positions,
-        (&c_sph, &grad_c_sph),
-        p.spacing,
-        p.placement,
-    )?;
-    let (fit, rho) = fit_data(&dp.points, &dp.values, p)?;
+    let (labels, count) = (&clusters.0, clusters.1);
+    let mut data_points = Vec::new();
+    let mut data_values = Vec::new();
+    // (fit, interface points, cluster)
+    let mut fits: Vec<(Fit<D>, Vec<Vector<D>>, u32)> = Vec::new();
+    let mut rho = f64::NAN;
+    let mut first_err = None;
+    // Clusters without interior (a sliver, a lone particle) have no interface to reconstruct;
+    // their particles get no curvature and are flagged.
+    let mut no_interior = vec![false; count];
+    let members: Vec<Vec<usize>> = if count > 1 {
+        let mut m = vec![Vec::new(); count];
+        for (i, &k) in labels.iter().enumerate() {
+            m[k as usize].push(i);
+        }
+        m
+    } else {
+        Vec::new()
+    };
+    for k in 0..count {
+        let result = if count == 1 {
+            fit_cluster(sampler, positions, (&c_sph, &grad_c_sph), None, p)
+        } else {
+            let idx = &members[k];
+            if idx.iter().all(|&i| c_sph[i] < NO_INTERIOR_COLOUR) {
+                no_interior[k] = true;
+                continue;
+            }
+            if !idx.iter().any(|&i| candidate[i]) {
+                continue;
+            }
+            let own = sampler.of_cluster(labels, k as u32);
+            fit_cluster(&own, positions, (&c_sph, &grad_c_sph), Some(idx), p)
+        };
+        match result {
+            Ok(cf) => {
+                data_points.extend(cf.points);
+                data_values.extend(cf.values);
+                for (fit, on, r) in cf.fits {
+                    if rho.is_nan() {
+                        rho = r;
+                    }
+                    fits.push((fit, on, k as u32));
+                }
+            }
+            Err(e) => {
+                first_err.get_or_insert(e);
+            }
+        }
+    }
+    if fits.is_empty() {
+        return Err(first_err.unwrap_or(InterfaceError::NoInterface));
+    }
     let max_depth = p.band_depth * p.h;
-    let results: Vec<(Vector<D>, Vector<D>, f64, f64, bool)> = positions
+    let support = AnyKernel::new(p.kernel, p.h, D).support();
+    let cluster_of: Vec<u32> = fits.iter().map(|f| f.2).collect();
+    let fit = if fits.len() == 1 {
+        fits.pop().map(|f| f.0).expect("one fit")
+    } else {
+        let reach = max_depth.max(support) + 2.0 * p.spacing;
+        Fit::Split(Box::new(components::SplitFit::new(
+            fits.into_iter().map(|(f, on, _)| (f, on)).collect(),
+            reach,
+        )))
+    };
+    // (eval point, normal, kappa, C_rbf, in band, unresolved)
+    type Row<const D: usize> = (Vector<D>, Vector<D>, f64, f64, bool, bool);
+    let results: Vec<Row<D>> = positions
         .par_iter()
-        .zip(&candidate)
-        .map(|(x, &band)| {
-            let outside = (*x, Vector::zeros(), 0.0, f64::NAN, false);
-            if !band {
+        .enumerate()
+        .map(|(i, x)| {
+            let outside = (*x, Vector::zeros(), 0.0, f64::NAN, false, false);
+            let k = labels[i];
+            if no_interior[k as usize] {
+                return (*x, Vector::zeros(), 0.0, f64::NAN, false, true);
+            }
+            if !candidate[i] {
                 return outside;
             }
-            let c_here = fit.value(x);
-            let Some(foot) = project_to_level(|y| fit.eval(y), x, C_INTERFACE, 8, p.h)
+            let (own, unresolved): (&Fit<D>, bool) = match &fit {
+                Fit::Split(s) => {
+                    let Some(j) = s.nearest(x, |j| cluster_of[j] == k) else {
+                        return outside;
+                    };
+                    let near = s.fits_within(x, support);
+                    let same = near.iter().filter(|&&j| cluster_of[j] == k).count();
+                    (&s.fits()[j], same > 1)
+                }
+                f => (f, false),
+            };
+            let c_here = own.value(x);
+            let Some(foot) = project_to_level(|y| own.eval(y), x, C_INTERFACE, 8, p.h)
                 .filter(|s| (s - x).norm() <= max_depth)
             else {
-                return (*x, Vector::zeros(), 0.0, c_here, false);
+                return (*x, Vector::zeros(), 0.0, c_here, false, unresolved);
             };
             let site = match p.eval_at {
                 EvalAt::Particle => *x,
                 EvalAt::Interface => foot,
             };
-            match normal_and_curvature(&fit.eval(&site)) {
-                Some((n, k)) => (site, n, k, c_here, true),
-                None => (*x, Vector::zeros(), 0.0, c_here, true),
+            match normal_and_curvature(&own.eval(&site)) {
+                Some((n, kappa)) => (site, n, kappa, c_here, true, unresolved),
+                None => (*x, Vector::zeros(), 0.0, c_here, true, unresolved),
             }
         })
         .collect();
@@ -450,9 +620,13 @@ fn reconstruct_from<const D: usize>(
     if !in_band.iter().any(|&b| b) {
         return Err(InterfaceError::NoInterface);
     }
+    let interfaces = match &fit {
+        Fit::Split(s) => s.len(),
+        _ => 1,
+    };
     Ok(Reconstruction {
-        data_points: dp.points,
-        data_values: dp.values,
+        data_points,
+        data_values,
         c_sph,
         grad_c_sph,
         in_band,
@@ -460,6 +634,8 @@ fn reconstruct_from<const D: usize>(
         normal: results.iter().map(|r| r.1).collect(),
         kappa: results.iter().map(|r| r.2).collect(),
         c_rbf: results.iter().map(|r| r.3).collect(),
+        unresolved: results.iter().map(|r| r.5).collect(),
+        interfaces,
         rho_scaled: rho,
         fit,
         params: *p,
@@ -520,7 +696,7 @@ pub fn fit_data<const D: usize>(
     let rho = match (&fit, p.solver) {
         (_, SolverKind::Adaptive(_)) => f64::INFINITY,
         (Fit::Global(f), _) => f.rho(),
-        (Fit::Local(_), _) => rho,
+        (_, _) => rho,
     };
     Ok((fit, rho))
 }

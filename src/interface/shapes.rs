@@ -183,7 +183,7 @@ pub fn curvature_error(
 }
 
 /// Mean `|kappa|` of the curve over arc length.
-pub fn mean_abs_curvature(curve: &impl ClosedCurve) -> f64 {
+pub fn mean_abs_curvature(curve: &(impl ClosedCurve + ?Sized)) -> f64 {
     let n = 4096;
     let dt = std::f64::consts::TAU / n as f64;
     let (mut num, mut len) = (0.0, 0.0);
@@ -256,4 +256,187 @@ pub fn lobed_drop_eta_study(
         });
     }
     Ok(rows)
+}
+
+/// Total curvature `(r^2 + 2 r'^2 - r r'') / (r^2 + r'^2)^(3/2)` of a polar curve `r(t)`, by
+/// central differences (the shapes' reference values, accurate to about 1e-7 relative).
+fn polar_curvature(r: impl Fn(f64) -> f64, t: f64) -> f64 {
+    let e = 1e-4;
+    let (rm, r0, rp) = (r(t - e), r(t), r(t + e));
+    let r1 = (rp - rm) / (2.0 * e);
+    let r2 = (rp - 2.0 * r0 + rm) / (e * e);
+    (r0 * r0 + 2.0 * r1 * r1 - r0 * r2) / (r0 * r0 + r1 * r1).powf(1.5)
+}
+
+/// Cassini oval `(x^2 + y^2)^2 - 2 a^2 (x^2 - y^2) = b^4 - a^4` with `b > a` (one loop), in
+/// polar form `r^2 = a^2 cos 2t + sqrt(b^4 - a^4 sin^2 2t)`; its waist on the y axis is concave
+/// when `b < a sqrt 2`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cassini {
+    pub a: f64,
+    pub b: f64,
+}
+
+impl Cassini {
+    fn r(&self, t: f64) -> f64 {
+        let (a2, b4) = (self.a * self.a, self.b.powi(4));
+        let s = (2.0 * t).sin();
+        (a2 * (2.0 * t).cos() + (b4 - a2 * a2 * s * s).sqrt()).sqrt()
+    }
+}
+
+impl ClosedCurve for Cassini {
+    fn point(&self, t: f64) -> Vector<2> {
+        Vector::<2>::new(t.cos(), t.sin()) * self.r(t)
+    }
+    fn curvature(&self, t: f64) -> f64 {
+        polar_curvature(|s| self.r(s), t)
+    }
+    fn inside(&self, x: &Vector<2>) -> bool {
+        x.norm() < self.r(x.y.atan2(x.x))
+    }
+    fn extent(&self) -> f64 {
+        (self.a * self.a + self.b * self.b).sqrt()
+    }
+}
+
+/// Superellipse `|x / a|^n + |y / b|^n = 1`: flat sides joined by rounded corners with a
+/// continuous curvature (`n = 2` is the ellipse; `n = 4` a rounded rectangle). A rectangle with
+/// circular-arc corners has a curvature jump that no smooth reconstruction can follow at the
+/// particles beside it; this one has none.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Superellipse {
+    pub a: f64,
+    pub b: f64,
+    pub n: f64,
+}
+
+impl Superellipse {
+    fn r(&self, t: f64) -> f64 {
+        let (s, c) = t.sin_cos();
+        ((c / self.a).abs().powf(self.n) + (s / self.b).abs().powf(self.n)).powf(-1.0 / self.n)
+    }
+}
+
+impl ClosedCurve for Superellipse {
+    fn point(&self, t: f64) -> Vector<2> {
+        Vector::<2>::new(t.cos(), t.sin()) * self.r(t)
+    }
+    fn curvature(&self, t: f64) -> f64 {
+        polar_curvature(|s| self.r(s), t)
+    }
+    fn inside(&self, x: &Vector<2>) -> bool {
+        (x.x / self.a).abs().powf(self.n) + (x.y / self.b).abs().powf(self.n) < 1.0
+    }
+    fn extent(&self) -> f64 {
+        self.a.max(self.b) * 2f64.sqrt()
+    }
+}
+
+/// Smallest radius of curvature of `curve` (dense sampling), for checking that a test shape is
+/// resolved (at least 8 dx).
+pub fn min_radius_of_curvature(curve: &dyn ClosedCurve) -> f64 {
+    let n = 4096;
+    (0..n)
+        .map(|i| {
+            1.0 / curve
+                .curvature(i as f64 / n as f64 * std::f64::consts::TAU)
+                .abs()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// One boundary of a region: a closed curve moved to `centre`, bounding liquid (a drop) or a
+/// hole in it (a bubble, the inside of an annulus; its curvature is negative).
+pub struct Boundary {
+    pub curve: Box<dyn ClosedCurve>,
+    pub centre: Vector<2>,
+    pub hole: bool,
+}
+
+impl Boundary {
+    /// A drop bounded by `curve` at `centre`.
+    pub fn drop(curve: impl ClosedCurve + 'static, centre: Vector<2>) -> Self {
+        Self {
+            curve: Box::new(curve),
+            centre,
+            hole: false,
+        }
+    }
+    /// A hole bounded by `curve` at `centre`.
+    pub fn hole(curve: impl ClosedCurve + 'static, centre: Vector<2>) -> Self {
+        Self {
+            curve: Box::new(curve),
+            centre,
+            hole: true,
+        }
+    }
+    /// Signed curvature (outward normal of the liquid) at the nearest point, and the distance.
+    pub fn curvature_near(&self, x: &Vector<2>) -> (f64, f64) {
+        let (t, d) = self.curve.nearest(&(x - self.centre));
+        let k = self.curve.curvature(t);
+        (if self.hole { -k } else { k }, d)
+    }
+}
+
+/// Lattice particles (spacing `dx`) inside any drop of `parts` and outside every hole.
+pub fn region_particles(parts: &[Boundary], dx: f64) -> Vec<Vector<2>> {
+    let extent = parts
+        .iter()
+        .map(|b| b.centre.abs().max() + b.curve.extent())
+        .fold(0.0, f64::max)
+        + dx;
+    lattice_particles(
+        |x| {
+            parts
+                .iter()
+                .any(|b| !b.hole && b.curve.inside(&(x - b.centre)))
+                && !parts
+                    .iter()
+                    .any(|b| b.hole && b.curve.inside(&(x - b.centre)))
+        },
+        extent,
+        dx,
+    )
+}
+
+/// Curvature error of each boundary of `parts`: band particles go to the boundary nearest their
+/// evaluation site; `(rms, max, count)` of `kappa - kappa_exact` relative to that boundary's
+/// mean `|kappa|`.
+pub fn region_errors(
+    eval_points: &[Vector<2>],
+    kappa: &[f64],
+    in_band: &[bool],
+    parts: &[Boundary],
+) -> Vec<(f64, f64, usize)> {
+    use rayon::prelude::*;
+    let nearest: Vec<(usize, f64)> = (0..kappa.len())
+        .into_par_iter()
+        .filter(|&i| in_band[i])
+        .map(|i| {
+            let (mut best, mut out) = (f64::INFINITY, (0, 0.0));
+            for (b, part) in parts.iter().enumerate() {
+                let (k, d) = part.curvature_near(&eval_points[i]);
+                if d < best {
+                    best = d;
+                    out = (b, kappa[i] - k);
+                }
+            }
+            out
+        })
+        .collect();
+    parts
+        .iter()
+        .enumerate()
+        .map(|(b, part)| {
+            let mean = mean_abs_curvature(part.curve.as_ref());
+            let e: Vec<f64> = nearest
+                .iter()
+                .filter(|(k, _)| *k == b)
+                .map(|(_, e)| e / mean)
+                .collect();
+            let rms = (e.iter().map(|v| v * v).sum::<f64>() / e.len().max(1) as f64).sqrt();
+            (rms, e.iter().fold(0.0f64, |m, v| m.max(v.abs())), e.len())
+        })
+        .collect()
 }

@@ -634,6 +634,7 @@ fn adaptive_sweep() {
                                 let np = match &rc.fit {
                                     Fit::Global(_) => 1,
                                     Fit::Local(f) => f.num_patches(),
+                                    Fit::Split(f) => f.len(),
                                 };
                                 let e = if let Some(c) = pd {
                                     shape_rms(&rc, c)
