@@ -112,3 +112,45 @@ fn paper_case_holds_through_the_hole_at_the_centre() {
     );
     assert!(peak < 0.5, "peak speed {peak}");
 }
+
+/// Half-period error of the drop deformed into mode `n` (eps = 0.03, sigma = 0.2) and released.
+fn mode_error(model: &str, fit: Option<(&'static str, f64)>, n: u32, resolution: f64) -> f64 {
+    let mut spec = meniscus::validate::OscillationSpec::linear(model, 0.2, resolution, 1.0);
+    spec.fit = fit;
+    let rd = meniscus::validate::released_run(spec, n, 0.03).expect("the run holds");
+    let err = (rd.half_period - rd.analytic_half_period) / rd.analytic_half_period;
+    eprintln!(
+        "{model} {fit:?} mode {n}, R/dx = {resolution}: half period {:.5e} s vs {:.5e} s ({:+.2}%), a/R {:.4} -> {:.4}, {} steps in {:.0} s",
+        rd.half_period,
+        rd.analytic_half_period,
+        100.0 * err,
+        rd.initial,
+        rd.overshoot,
+        rd.steps,
+        rd.wall_seconds
+    );
+    err
+}
+
+/// Modes 3 and 4 at R/dx = 20 within 3% of Lamb's `pi / sqrt(omega_n^2 - gamma_n^2)` with the
+/// paper's smoothing RBF at light smoothing (`solver = "local"`, `eta = 0.99`, rho = 1e2 in dx
+/// units). Measured +2.1% and -1.1%.
+#[test]
+fn light_smoothing_rbf_follows_modes_3_and_4_at_r_over_dx_20() {
+    for n in [3, 4] {
+        let err = mode_error("rbf", Some(("local", 0.99)), n, 20.0);
+        assert!(err.abs() < 0.03, "mode {n}: half period error {err}");
+    }
+}
+
+/// Target not met: the default fit (the conic hierarchy) on modes 3 and 4 at R/dx = 10, within
+/// 5%. Its conics smooth the lobes away, so the restoring force is too weak: measured +92% and
+/// +138% (+27% and +17% at R/dx = 20; Morris +6.8% and -2.0% there).
+#[test]
+#[ignore]
+fn default_rbf_follows_modes_3_and_4_at_r_over_dx_10() {
+    for n in [3, 4] {
+        let err = mode_error("rbf", None, n, 10.0);
+        assert!(err.abs() < 0.05, "mode {n}: half period error {err}");
+    }
+}

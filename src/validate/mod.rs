@@ -11,6 +11,7 @@ pub mod currents;
 pub mod fit;
 pub mod laplace;
 pub mod mode2;
+pub mod modes;
 pub mod oscillation;
 pub mod report;
 pub mod smoothing;
@@ -21,7 +22,8 @@ pub mod timestep;
 pub use currents::currents;
 pub use fit::{PeriodFit, fit_damped_sine, log_log_slope};
 pub use laplace::laplace;
-pub use mode2::{ReleasedDrop, mode2_stiffness, released_drop};
+pub use mode2::mode2_stiffness;
+pub use modes::{ReleasedDrop, released_drop, released_mode, released_run};
 pub use oscillation::{
     MAX_FIT_RESIDUAL, MAX_LINEAR_AMPLITUDE, OSC_DENSITY, OSC_R0, OSC_RADIUS, OSC_SIGMAS,
     OSC_U0_REF, OSC_VISCOSITY, OscillationSpec, OscillationTrace, oscillation, run_oscillation,
@@ -29,7 +31,9 @@ pub use oscillation::{
 pub use report::write_summary;
 pub use smoothing::smoothing;
 pub use square::square;
-pub use theory::{damped_period, oscillation_gamma, oscillation_omega};
+pub use theory::{
+    damped_period, mode_damped_period, mode_gamma, mode_omega, oscillation_gamma, oscillation_omega,
+};
 pub use timestep::{TIMESTEP_MULTIPLES, TIMESTEP_SIGMA, TIMESTEP_U0, capillary_time, timestep};
 
 use crate::case::{self, Case};

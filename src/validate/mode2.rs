@@ -1,10 +1,8 @@
 //! The drop strained into the mode-2 shape: one step from rest gives the stiffness of the discrete
-//! force balance, a run released from rest the period, both without the initial velocity field's
-//! other modes or a fit's noise, to tell a wrong force from a wrong oscillation.
+//! force balance, without the initial velocity field's other modes or a fit's noise, to tell a
+//! wrong force from a wrong oscillation (the run released from rest is in [`super::modes`]).
 
 use super::oscillation::{OSC_DENSITY, OscillationSpec};
-use super::theory::damped_period;
-use std::time::Instant;
 
 /// `mean((x - cx)^2 - (y - cy)^2)` about the centroid: `R a` for an edge `r = R + a cos 2 theta`.
 pub(super) fn mode2_moment(p: &crate::particles::Particles<2>) -> f64 {
@@ -54,65 +52,4 @@ pub fn mode2_stiffness(model: &str, resolution: f64, eps: f64) -> Option<f64> {
     }
     let omega2 = 6.0 * sigma / (rho * radius.powi(3));
     Some(-(num / den) / (omega2 * amplitude / radius))
-}
-
-/// A drop strained into the mode-2 shape and released from rest ([`released_drop`]).
-#[derive(Clone, Copy, Debug)]
-pub struct ReleasedDrop {
-    /// Time between the first two zero crossings of the mode-2 deformation (NaN if not seen).
-    pub half_period: f64,
-    /// The damped linear oscillator's, `pi / sqrt(omega^2 - gamma^2)`.
-    pub analytic_half_period: f64,
-    /// Deformation `a / R` at release and its most negative value after it.
-    pub initial: f64,
-    pub overshoot: f64,
-    pub steps: usize,
-    pub wall_seconds: f64,
-}
-
-/// The oscillation study's drop (`R = 4.8e-3` m, `mu = 0.02`, shifting as in the study) strained to
-/// `x (1 + eps)`, `y (1 - eps)` and released from rest, run to its second zero crossing of
-/// `mean(x^2 - y^2)`. The half period between the two crossings is linear theory's
-/// `pi / sqrt(omega^2 - gamma^2)` for a damped mode-2 oscillator, whatever its damping, and the
-/// run carries no other mode: the period without the initial field's vorticity or the quadrant
-/// fit's noise. `Err` when the run stops.
-pub fn released_drop(
-    model: &str,
-    sigma: f64,
-    resolution: f64,
-    eps: f64,
-) -> Result<ReleasedDrop, String> {
-    let mut spec = OscillationSpec::linear(model, sigma, resolution, 1.0);
-    spec.u0 = 0.0;
-    let half = 0.5 * damped_period(sigma, spec.viscosity, OSC_DENSITY, spec.radius);
-    spec.end = 4.0 * half;
-    let mut sim = spec.case().build();
-    strain_mode2(&mut sim.particles, eps);
-    let r2 = spec.radius * spec.radius;
-    let deformation = |p: &crate::particles::Particles<2>| mode2_moment(p) / r2;
-    let start = Instant::now();
-    let initial = deformation(&sim.particles);
-    let (mut d_prev, mut t_prev, mut overshoot) = (initial, 0.0, 0.0f64);
-    let mut crossings = Vec::new();
-    while crossings.len() < 2 && sim.time < spec.end {
-        sim.step().map_err(|e| e.to_string())?;
-        let d = deformation(&sim.particles);
-        overshoot = overshoot.min(d);
-        if d.signum() != d_prev.signum() {
-            crossings.push(t_prev + (sim.time - t_prev) * d_prev / (d_prev - d));
-        }
-        (d_prev, t_prev) = (d, sim.time);
-    }
-    Ok(ReleasedDrop {
-        half_period: if crossings.len() == 2 {
-            crossings[1] - crossings[0]
-        } else {
-            f64::NAN
-        },
-        analytic_half_period: half,
-        initial,
-        overshoot,
-        steps: sim.step_count,
-        wall_seconds: start.elapsed().as_secs_f64(),
-    })
 }

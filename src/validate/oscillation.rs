@@ -3,9 +3,10 @@
 //! time-step study, the mode-2 runs and the tests.
 
 use super::fit::{PeriodFit, fit_damped_sine, log_log_slope};
-use super::mode2::{mode2_moment, mode2_stiffness, released_drop};
+use super::mode2::{mode2_moment, mode2_stiffness};
+use super::modes::{released_drop, released_run};
 use super::report::{fmt_or, pct};
-use super::theory::{damped_period, oscillation_gamma, oscillation_omega};
+use super::theory::{damped_period, mode_damped_period, oscillation_gamma, oscillation_omega};
 use super::timestep::{TIMESTEP_SIGMA, TIMESTEP_U0, capillary_time};
 use super::{MODELS, Row, StudyOutput, ValidateOptions, quiet};
 use crate::case::{self, Case};
@@ -61,6 +62,9 @@ pub struct OscillationSpec {
     pub viscous_form: ViscousForm,
     /// Its time integration.
     pub viscosity_solver: ViscositySolver,
+    /// The `rbf` model's fit, `(surface_tension.solver, surface_tension.eta)`; `None` for the
+    /// default.
+    pub fit: Option<(&'static str, f64)>,
 }
 
 impl OscillationSpec {
@@ -80,6 +84,7 @@ impl OscillationSpec {
             shifting: true,
             viscous_form: ViscousForm::Morris,
             viscosity_solver: ViscositySolver::default(),
+            fit: None,
         }
     }
 
@@ -104,6 +109,7 @@ impl OscillationSpec {
             shifting: true,
             viscous_form: ViscousForm::Morris,
             viscosity_solver: ViscositySolver::default(),
+            fit: None,
         }
     }
 
@@ -141,6 +147,7 @@ u0 = {u0:e}
 r0 = {r0:e}
 [surface_tension]
 model = "{model}"
+{extra}
 [time]
 end = {end:e}
 {fixed}[numerics]
@@ -159,6 +166,10 @@ vtk = false
             u0 = self.u0,
             r0 = self.r0,
             model = self.model,
+            extra = match self.fit {
+                Some((solver, eta)) => format!("solver = \"{solver}\"\neta = {eta}"),
+                None => String::new(),
+            },
             end = self.end,
             shifting = self.shifting,
             vmax = self.max_speed(),
@@ -482,6 +493,58 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
                 study: "oscillation".into(),
                 model: model.into(),
                 case: format!("released_sigma_{sigma}"),
+                resolution: ratio,
+                quantity: "half_period".into(),
+                simulated: sim_half,
+                analytic,
+            });
+        }
+    }
+
+    // Higher modes: the force on lobes, not only on the conic mode 2.
+    let sigma = 0.2;
+    let _ = writeln!(
+        out.report,
+        "\nHigher modes: the lattice deformed to `r = R (1 + {eps} cos(n theta))` by the potential-flow displacement and released from rest (`validate::released_mode`), sigma = {sigma}; the half period between the first two zero crossings of `mean Re((z - c)^n) / R^n` against `pi / sqrt(omega_n^2 - gamma_n^2)`, `omega_n^2 = n (n^2 - 1) sigma / (rho R^3)`, `gamma_n = 2 n (n - 1) nu / R^2`.\n\n| model | n | half period (s) | analytic (s) | error | a/R at release | most negative a/R | steps | run time (s) |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    );
+    // The default fit beside the paper's smoothing RBF with light smoothing (rho = 1e2 in dx
+    // units, partition of unity), which follows the lobes that the conic hierarchy smooths away.
+    type Fit = Option<(&'static str, f64)>;
+    let variants: [(&str, &str, Fit); 3] = [
+        ("rbf", "rbf", None),
+        ("rbf", "rbf local rho 1e2", Some(("local", 0.99))),
+        ("morris", "morris", None),
+    ];
+    for (model, label, fit) in variants {
+        for n in [3u32, 4] {
+            let analytic = 0.5 * mode_damped_period(n, sigma, OSC_VISCOSITY, rho, r);
+            let mut spec = OscillationSpec::linear(model, sigma, ratio, 1.0);
+            spec.fit = fit;
+            let (sim_half, line) = match released_run(spec, n, eps) {
+                Ok(rd) => (
+                    rd.half_period,
+                    format!(
+                        "{} | {:.4e} | {} | {:.4} | {:.4} | {} | {:.0}",
+                        fmt_or(rd.half_period, 4),
+                        analytic,
+                        pct((rd.half_period - analytic) / analytic),
+                        rd.initial,
+                        rd.overshoot,
+                        rd.steps,
+                        rd.wall_seconds
+                    ),
+                ),
+                Err(e) => (
+                    f64::NAN,
+                    format!("- | {analytic:.4e} | - | - | - | - | stopped: {e}"),
+                ),
+            };
+            eprintln!("  mode {n} {label}: half period {sim_half:.4e} s vs {analytic:.4e} s");
+            let _ = writeln!(out.report, "| {label} | {n} | {line} |");
+            out.rows.push(Row {
+                study: "oscillation".into(),
+                model: label.replace(' ', "_"),
+                case: format!("mode_{n}_sigma_{sigma}"),
                 resolution: ratio,
                 quantity: "half_period".into(),
                 simulated: sim_half,

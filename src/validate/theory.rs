@@ -1,24 +1,42 @@
-//! Linear theory of the 2D mode-2 drop oscillation: the analytic values that the oscillation and
-//! released-drop studies and the tests hold the runs to.
+//! Linear theory of the 2D drop oscillation (Lamb; the dissipation method for the damping): the
+//! analytic values that the oscillation, released-drop and higher-mode studies and the tests
+//! hold the runs to.
 
-/// `omega` of the 2D mode-2 oscillation, `omega^2 = 6 sigma / (rho R^3)`.
-pub fn oscillation_omega(sigma: f64, rho: f64, radius: f64) -> f64 {
-    (6.0 * sigma / (rho * radius.powi(3))).sqrt()
+/// `omega_n` of the 2D mode-`n` oscillation, `omega_n^2 = n (n^2 - 1) sigma / (rho R^3)`.
+pub fn mode_omega(n: u32, sigma: f64, rho: f64, radius: f64) -> f64 {
+    let n = n as f64;
+    (n * (n * n - 1.0) * sigma / (rho * radius.powi(3))).sqrt()
 }
 
-/// Viscous damping rate of mode 2 in 2D, `gamma = 4 nu / R^2`.
-pub fn oscillation_gamma(mu: f64, rho: f64, radius: f64) -> f64 {
-    4.0 * mu / (rho * radius * radius)
+/// Viscous damping rate of mode `n` in 2D, `gamma_n = 2 n (n - 1) nu / R^2`.
+pub fn mode_gamma(n: u32, mu: f64, rho: f64, radius: f64) -> f64 {
+    let n = n as f64;
+    2.0 * n * (n - 1.0) * mu / (rho * radius * radius)
 }
 
-/// The damped period `2 pi / sqrt(omega^2 - gamma^2)` (NaN when overdamped).
-pub fn damped_period(sigma: f64, mu: f64, rho: f64, radius: f64) -> f64 {
-    let w = oscillation_omega(sigma, rho, radius);
-    let g = oscillation_gamma(mu, rho, radius);
+/// The damped period of mode `n`, `2 pi / sqrt(omega_n^2 - gamma_n^2)` (NaN when overdamped).
+pub fn mode_damped_period(n: u32, sigma: f64, mu: f64, rho: f64, radius: f64) -> f64 {
+    let w = mode_omega(n, sigma, rho, radius);
+    let g = mode_gamma(n, mu, rho, radius);
     let w2 = w * w - g * g;
     if w2 > 0.0 {
         2.0 * std::f64::consts::PI / w2.sqrt()
     } else {
         f64::NAN
     }
+}
+
+/// `omega` of the 2D mode-2 oscillation, `omega^2 = 6 sigma / (rho R^3)`.
+pub fn oscillation_omega(sigma: f64, rho: f64, radius: f64) -> f64 {
+    mode_omega(2, sigma, rho, radius)
+}
+
+/// Viscous damping rate of mode 2 in 2D, `gamma = 4 nu / R^2`.
+pub fn oscillation_gamma(mu: f64, rho: f64, radius: f64) -> f64 {
+    mode_gamma(2, mu, rho, radius)
+}
+
+/// The damped period of mode 2, `2 pi / sqrt(omega^2 - gamma^2)` (NaN when overdamped).
+pub fn damped_period(sigma: f64, mu: f64, rho: f64, radius: f64) -> f64 {
+    mode_damped_period(2, sigma, mu, rho, radius)
 }
