@@ -4,7 +4,9 @@
 //! Every error is one line naming the field and the allowed range; unknown keys are rejected.
 
 use crate::Vector;
-use crate::interface::{EvalAt, LocalParams, Placement, ReconstructionParams, SolverKind};
+use crate::interface::{
+    EvalAt, LocalParams, Placement, ReconstructionParams, SmoothingRule, SolverKind,
+};
 use crate::kernel::{AnyKernel, KernelKind};
 use crate::layout::Shape;
 use crate::neighbors::Domain;
@@ -136,7 +138,8 @@ pub struct SurfaceTensionSpec {
     /// Which model.
     #[serde(default)]
     pub model: ModelSpec,
-    /// Smoothing `eta` of the RBF fit in `dx`-scaled coordinates: `"default"` or a number in [0, 1).
+    /// Smoothing `eta` of the RBF fit in `dx`-scaled coordinates: `"default"`, `"discrepancy"` (the
+    /// discrepancy principle per fit) or a number in [0, 1).
     pub eta: Option<NumberOr>,
     /// `chi`: `"auto"` or a number > 0.
     pub chi: Option<NumberOr>,
@@ -671,12 +674,15 @@ impl CaseFile {
         match &st.eta {
             None => {}
             Some(NumberOr::Word(w)) if w == "default" => {}
+            Some(NumberOr::Word(w)) if w == "discrepancy" => {
+                reconstruction.smoothing = SmoothingRule::Discrepancy { noise: 0.0 }
+            }
             Some(NumberOr::Number(e)) if e.is_finite() && (0.0..1.0).contains(e) => {
                 reconstruction.eta = *e
             }
             Some(other) => {
                 return err(format!(
-                    "surface_tension.eta = {other:?}: must be \"default\" or a number in [0, 1)"
+                    "surface_tension.eta = {other:?}: must be \"default\", \"discrepancy\" or a number in [0, 1)"
                 ));
             }
         }

@@ -66,6 +66,10 @@ enum Command {
         /// Smoothing eta in dx-scaled coordinates, in [0, 1) (default: the calibrated default).
         #[arg(long)]
         eta: Option<f64>,
+        /// Choose the smoothing of each fit (global, local) by the discrepancy principle: the fit's
+        /// residual equal to the data's own scatter, estimated from the interface points.
+        #[arg(long, conflicts_with = "eta")]
+        discrepancy: bool,
         /// Fit solver: adaptive (the default: least-squares conics over patches that follow the
         /// shape, linear cost), global (one dense RBF fit, the one scipy reproduces) or local (a
         /// partition of unity of RBF fits, linear cost).
@@ -133,6 +137,7 @@ fn execute(cli: Cli) -> Result<()> {
             spacing,
             h_ratio,
             eta,
+            discrepancy,
             solver,
             at,
             out,
@@ -154,6 +159,9 @@ fn execute(cli: Cli) -> Result<()> {
                     bail!("--eta = {e}: must be in [0, 1)");
                 }
                 params.eta = e;
+            }
+            if discrepancy {
+                params.smoothing = meniscus::interface::SmoothingRule::Discrepancy { noise: 0.0 };
             }
             params.solver = match solver {
                 SolverArg::Adaptive => SolverKind::default(),

@@ -15,6 +15,7 @@ pub mod contour;
 pub mod curvature;
 pub mod data_points;
 pub mod local;
+pub mod noise;
 pub mod rbf;
 pub mod shapes;
 
@@ -104,6 +105,11 @@ pub enum SmoothingRule {
     /// exact (the error to smooth away is the lattice's geometry, not noise in values); kept as
     /// an option, not a default.
     Gcv { rho_min: f64, rho_max: f64 },
+    /// The discrepancy principle per fit (per patch for [`SolverKind::Local`]): the `rho` at which
+    /// the fit's RMS residual at its data points, as a distance, equals the data's scatter about a
+    /// smooth interface, `noise` (units of `dx`), or, when `noise` is 0, the scatter estimated from
+    /// the interface points ([`noise::estimate_noise`]) times [`noise::DISCREPANCY_FACTOR`].
+    Discrepancy { noise: f64 },
 }
 
 /// Default smoothing of the RBF solvers ([`SolverKind::Global`], [`SolverKind::Local`]; the
@@ -667,6 +673,7 @@ pub fn fit_data<const D: usize>(
             lo: rho_min,
             hi: rho_max,
         },
+        SmoothingRule::Discrepancy { noise } => discrepancy_target(points, values, noise, p)?,
     };
     let fit = match p.solver {
         SolverKind::Global => {
@@ -699,6 +706,69 @@ pub fn fit_data<const D: usize>(
         (_, _) => rho,
     };
     Ok((fit, rho))
+}
+
+/// Bounds of the discrepancy principle's `rho` (scaled coordinates): from nearly interpolating
+/// to the polynomial tail's least-squares limit.
+pub const DISCREPANCY_RHO: (f64, f64) = (1e-2, 1e10);
+
+/// The discrepancy principle's target for these data points: the scatter (given, or estimated
+/// from the points on the interface level) times the colour's slope across the interface,
+/// `C_I -+ offset dx g0` at the normal placement's off points (scaled coordinates: per `dx`).
+fn discrepancy_target<const D: usize>(
+    points: &[Vector<D>],
+    values: &[f64],
+    noise: f64,
+    p: &ReconstructionParams,
+) -> Result<RhoChoice, InterfaceError> {
+    check(
+        "smoothing.noise",
+        noise,
+        noise >= 0.0,
+        ">= 0 (units of dx; 0 estimates it)",
+    )?;
+    let on: Vec<Vector<D>> = points
+        .iter()
+        .zip(values)
+        .filter(|(_, v)| (**v - C_INTERFACE).abs() < 1e-12)
+        .map(|(x, _)| *x)
+        .collect();
+    let sigma = if noise > 0.0 {
+        noise
+    } else {
+        let source = if on.len() >= 8 { &on[..] } else { points };
+        noise::DISCREPANCY_FACTOR
+            * noise::estimate_noise(source, p.spacing).ok_or(InterfaceError::TooFewDataPoints {
+                got: source.len(),
+                need: 8,
+            })?
+    };
+    let slope = match p.placement {
+        Placement::Normal { offset, .. } => {
+            let off: Vec<f64> = values
+                .iter()
+                .filter(|v| (**v - C_INTERFACE).abs() >= 1e-12)
+                .map(|v| (v - C_INTERFACE).abs() / offset)
+                .collect();
+            off.iter().sum::<f64>() / off.len().max(1) as f64
+        }
+        Placement::Grid { .. } => {
+            let n = points.len() as f64;
+            let origin = points.iter().sum::<Vector<D>>() / n;
+            let conic = CubicRbf::fit_polynomial(points, values, origin, p.spacing, 2)?;
+            points
+                .iter()
+                .map(|x| conic.eval(x).gradient.norm() * p.spacing)
+                .sum::<f64>()
+                / n
+        }
+    };
+    let (lo, hi) = DISCREPANCY_RHO;
+    Ok(RhoChoice::Discrepancy {
+        lo,
+        hi,
+        rms: sigma * slope,
+    })
 }
 
 /// Morris (2000) CSF curvature `kappa = -div n_hat`, `n_hat = grad C / |grad C|` from the SPH colour

@@ -211,7 +211,7 @@ impl<const D: usize> CubicRbf<D> {
         let q = check_fit_input::<D>(m, values.len(), degree)?;
         let rho = match rho_choice {
             RhoChoice::Fixed(r) => r,
-            RhoChoice::Gcv { lo, .. } => lo,
+            RhoChoice::Gcv { lo, .. } | RhoChoice::Discrepancy { lo, .. } => lo,
         };
         if !(rho >= 0.0 && rho.is_finite()) {
             return Err(InterfaceError::InvalidParameter {
@@ -299,6 +299,9 @@ impl<const D: usize> CubicRbf<D> {
         let rho = match rho_choice {
             RhoChoice::Fixed(r) => r,
             RhoChoice::Gcv { lo, hi } => gcv_rho(&reduced, &g[q..], lo, hi)?,
+            RhoChoice::Discrepancy { lo, hi, rms } => {
+                discrepancy_rho(&reduced, &g[q..], m, lo, hi, rms)?
+            }
         };
         let mut reduced = reduced;
         for i in 0..n {
@@ -513,20 +516,75 @@ pub enum RhoChoice {
         lo: f64,
         hi: f64,
     },
+    /// The discrepancy principle: the `rho` in `[lo, hi]` at which the RMS residual of the fit at
+    /// its data points equals `rms` (the data's own noise, in value units).
+    Discrepancy {
+        lo: f64,
+        hi: f64,
+        rms: f64,
+    },
+}
+
+/// The eigenvalues `mu` of `K = Z^T A Z` and the coordinates `b = U^T Z^T f` of the data in its
+/// eigenvectors: the residual of the fit at `rho` is `e = rho Z U diag(1/(mu + rho)) b`, so
+/// `|e|^2 = sum (rho b_k / (mu_k + rho))^2` costs `O(M)` per `rho` once `K` is decomposed.
+fn spectrum(k: &Mat<f64>, g2: &[f64]) -> Result<(Vec<f64>, Vec<f64>), InterfaceError> {
+    let n = k.nrows();
+    let evd = k
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| InterfaceError::SolveFailed)?;
+    let u = evd.U();
+    let mu: Vec<f64> = (0..n).map(|i| evd.S()[i].max(0.0)).collect();
+    let b: Vec<f64> = (0..n)
+        .map(|j| (0..n).map(|i| u[(i, j)] * g2[i]).sum())
+        .collect();
+    Ok((mu, b))
+}
+
+/// The discrepancy principle: the `rho` in `[lo, hi]` whose fit leaves an RMS residual of
+/// `rms` over the `m` data points (bisection in `log rho`; the residual grows with `rho`). If even
+/// `hi` leaves less, `hi` (the data are as smooth as the polynomial tail); if `lo` leaves more,
+/// `lo`.
+fn discrepancy_rho(
+    k: &Mat<f64>,
+    g2: &[f64],
+    m: usize,
+    lo: f64,
+    hi: f64,
+    rms: f64,
+) -> Result<f64, InterfaceError> {
+    let (mu, b) = spectrum(k, g2)?;
+    let residual = |rho: f64| -> f64 {
+        let e2: f64 = mu
+            .iter()
+            .zip(&b)
+            .map(|(mk, bk)| (rho * bk / (mk + rho)).powi(2))
+            .sum();
+        (e2 / m as f64).sqrt()
+    };
+    if residual(hi) <= rms {
+        return Ok(hi);
+    }
+    if residual(lo) >= rms {
+        return Ok(lo);
+    }
+    let (mut a, mut c) = (lo.ln(), hi.ln());
+    for _ in 0..60 {
+        let mid = 0.5 * (a + c);
+        if residual(mid.exp()) > rms {
+            c = mid;
+        } else {
+            a = mid;
+        }
+    }
+    Ok((0.5 * (a + c)).exp())
 }
 
 /// GCV over a log grid, through the eigenvalues `mu` of `K = Z^T A Z`: with `b = U^T Z^T f`,
 /// the residual is `e = rho Z U diag(1/(mu + rho)) b` and `tr(I - H) = sum rho / (mu + rho)`.
 fn gcv_rho(k: &Mat<f64>, g2: &[f64], lo: f64, hi: f64) -> Result<f64, InterfaceError> {
     let n = k.nrows();
-    let evd = k
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|_| InterfaceError::SolveFailed)?;
-    let u = evd.U();
-    let mu: Vec<f64> = (0..n).map(|i| evd.S()[i]).collect();
-    let b: Vec<f64> = (0..n)
-        .map(|j| (0..n).map(|i| u[(i, j)] * g2[i]).sum())
-        .collect();
+    let (mu, b) = spectrum(k, g2)?;
     let m = n as f64;
     let steps = ((hi / lo).log10() * 20.0).ceil().max(1.0) as usize;
     let mut best = (lo, f64::INFINITY);
@@ -534,7 +592,7 @@ fn gcv_rho(k: &Mat<f64>, g2: &[f64], lo: f64, hi: f64) -> Result<f64, InterfaceE
         let rho = lo * (hi / lo).powf(s as f64 / steps as f64);
         let (mut e2, mut tr) = (0.0, 0.0);
         for (mk, bk) in mu.iter().zip(&b) {
-            let f = rho / (mk.max(0.0) + rho);
+            let f = rho / (mk + rho);
             e2 += (f * bk).powi(2);
             tr += f;
         }

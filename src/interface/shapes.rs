@@ -149,7 +149,7 @@ pub fn square_boundary_distance(x: &Vector<2>, half: f64) -> f64 {
 }
 
 /// Lattice particles (spacing `dx`) inside `curve`.
-pub fn curve_particles(curve: &impl ClosedCurve, dx: f64) -> Vec<Vector<2>> {
+pub fn curve_particles(curve: &(impl ClosedCurve + ?Sized), dx: f64) -> Vec<Vector<2>> {
     lattice_particles(|x| curve.inside(x), curve.extent() + dx, dx)
 }
 
@@ -170,7 +170,7 @@ pub fn curvature_error(
     eval_points: &[Vector<2>],
     kappa: &[f64],
     in_band: &[bool],
-    curve: &impl ClosedCurve,
+    curve: &(impl ClosedCurve + ?Sized),
 ) -> (f64, f64) {
     use rayon::prelude::*;
     let errs: Vec<f64> = (0..kappa.len())
