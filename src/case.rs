@@ -79,6 +79,10 @@ pub struct ParticlesSpec {
     pub h_ratio: f64,
     /// The region filled with particles.
     pub shape: ShapeSpec,
+    /// Further regions, each filled with its own lattice (several drops); none may overlap
+    /// another.
+    #[serde(default)]
+    pub also: Vec<ShapeSpec>,
 }
 
 fn one() -> f64 {
@@ -101,6 +105,44 @@ pub enum ShapeSpec {
         center: Vec<f64>,
         semi_axes: Vec<f64>,
     },
+}
+
+/// The shape of `spec` (named `name` in messages), checked to span at least 4 spacings and at
+/// most [`MAX_PARTICLES`] particles.
+fn shape_of<const D: usize>(
+    name: &str,
+    spec: &ShapeSpec,
+    spacing: f64,
+) -> Result<Shape<D>, CaseError> {
+    let key = |k: &str| format!("{name}.{k}");
+    let shape = match spec {
+        ShapeSpec::Rectangle { center, size } => Shape::Rectangle {
+            center: vector(&key("center"), center)?,
+            size: positive_vector(&key("size"), size)?,
+        },
+        ShapeSpec::Circle { center, radius } => Shape::Circle {
+            center: vector(&key("center"), center)?,
+            radius: positive(&key("radius"), *radius)?,
+        },
+        ShapeSpec::Ellipse { center, semi_axes } => Shape::Ellipse {
+            center: vector(&key("center"), center)?,
+            semi_axes: positive_vector(&key("semi_axes"), semi_axes)?,
+        },
+    };
+    let half: Vector<D> = shape.half_extent();
+    let smallest = 2.0 * half.iter().cloned().fold(f64::INFINITY, f64::min);
+    if smallest < 4.0 * spacing {
+        return err(format!(
+            "particles.spacing = {spacing}: {name} is only {smallest:e} across; it needs at least 4 spacings"
+        ));
+    }
+    let estimate: f64 = half.iter().map(|h| 2.0 * h / spacing + 2.0).product();
+    if estimate > MAX_PARTICLES as f64 {
+        return err(format!(
+            "particles.spacing = {spacing}: {name} would hold about {estimate:.2e} particles; at most {MAX_PARTICLES:e}"
+        ));
+    }
+    Ok(shape)
 }
 
 /// `[initial_velocity]`.
@@ -361,6 +403,8 @@ pub struct Case<const D: usize> {
     pub spacing: f64,
     pub h_ratio: f64,
     pub shape: Shape<D>,
+    /// Further drops ([`ParticlesSpec::also`]).
+    pub also: Vec<Shape<D>>,
     pub velocity: VelocitySpec,
     pub domain: Domain<D>,
     pub gravity: Vector<D>,
@@ -486,31 +530,38 @@ impl CaseFile {
         let sigma = non_negative("fluid.surface_tension", f.surface_tension)?;
         let spacing = positive("particles.spacing", self.particles.spacing)?;
         let h_ratio = in_range("particles.h_ratio", self.particles.h_ratio, 0.5, 4.0)?;
-        let shape = match &self.particles.shape {
-            ShapeSpec::Rectangle { center, size } => Shape::Rectangle {
-                center: vector("particles.shape.center", center)?,
-                size: positive_vector("particles.shape.size", size)?,
-            },
-            ShapeSpec::Circle { center, radius } => Shape::Circle {
-                center: vector("particles.shape.center", center)?,
-                radius: positive("particles.shape.radius", *radius)?,
-            },
-            ShapeSpec::Ellipse { center, semi_axes } => Shape::Ellipse {
-                center: vector("particles.shape.center", center)?,
-                semi_axes: positive_vector("particles.shape.semi_axes", semi_axes)?,
-            },
-        };
-        let half: Vector<D> = shape.half_extent();
-        let smallest = 2.0 * half.iter().cloned().fold(f64::INFINITY, f64::min);
-        if smallest < 4.0 * spacing {
-            return err(format!(
-                "particles.spacing = {spacing}: the shape is only {smallest:e} across; it needs at least 4 spacings"
-            ));
+        let shape = shape_of::<D>("particles.shape", &self.particles.shape, spacing)?;
+        let mut also = Vec::with_capacity(self.particles.also.len());
+        for (k, spec) in self.particles.also.iter().enumerate() {
+            let name = format!("particles.also[{k}]");
+            let extra = shape_of::<D>(&name, spec, spacing)?;
+            for (other_name, other) in std::iter::once(("particles.shape".to_string(), &shape))
+                .chain(
+                    also.iter()
+                        .enumerate()
+                        .map(|(j, s)| (format!("particles.also[{j}]"), s)),
+                )
+            {
+                if extra.lattice(spacing).iter().any(|x| other.contains(x))
+                    || other.lattice(spacing).iter().any(|x| extra.contains(x))
+                {
+                    return err(format!("{name} overlaps {other_name}"));
+                }
+            }
+            also.push(extra);
         }
-        let estimate: f64 = half.iter().map(|h| 2.0 * h / spacing + 2.0).product();
-        if estimate > MAX_PARTICLES as f64 {
+        let total: f64 = std::iter::once(&shape)
+            .chain(&also)
+            .map(|s| {
+                s.half_extent()
+                    .iter()
+                    .map(|h| 2.0 * h / spacing + 2.0)
+                    .product::<f64>()
+            })
+            .sum();
+        if total > MAX_PARTICLES as f64 {
             return err(format!(
-                "particles.spacing = {spacing}: the shape would hold about {estimate:.2e} particles; at most {MAX_PARTICLES:e}"
+                "particles.spacing = {spacing}: the shapes would hold about {total:.2e} particles; at most {MAX_PARTICLES:e}"
             ));
         }
         let domain = match &self.domain {
@@ -532,15 +583,21 @@ impl CaseFile {
                             "domain: box length {l} along axis {a} is not a whole number of particles.spacing = {spacing}"
                         ));
                     }
-                    let c = shape.center()[a];
-                    if c - half[a] < min[a] - 1e-9 * l || c + half[a] > max[a] + 1e-9 * l {
-                        return err(format!(
-                            "particles.shape does not fit the periodic box along axis {a}: [{}, {}] outside [{}, {}]",
-                            c - half[a],
-                            c + half[a],
-                            min[a],
-                            max[a]
-                        ));
+                    for (name, s) in std::iter::once(("particles.shape".to_string(), &shape)).chain(
+                        also.iter()
+                            .enumerate()
+                            .map(|(j, s)| (format!("particles.also[{j}]"), s)),
+                    ) {
+                        let (c, half) = (s.center()[a], s.half_extent()[a]);
+                        if c - half < min[a] - 1e-9 * l || c + half > max[a] + 1e-9 * l {
+                            return err(format!(
+                                "{name} does not fit the periodic box along axis {a}: [{}, {}] outside [{}, {}]",
+                                c - half,
+                                c + half,
+                                min[a],
+                                max[a]
+                            ));
+                        }
                     }
                     if l < 2.0 * 3.0 * h_ratio * spacing {
                         return err(format!(
@@ -737,6 +794,7 @@ impl CaseFile {
             spacing,
             h_ratio,
             shape,
+            also,
             velocity: self.initial_velocity.clone(),
             domain,
             gravity,
@@ -829,7 +887,10 @@ impl<const D: usize> Case<D> {
 
     /// The initial particles.
     pub fn particles(&self) -> Particles<D> {
-        let pos = self.shape.lattice(self.spacing);
+        let mut pos = self.shape.lattice(self.spacing);
+        for s in &self.also {
+            pos.extend(s.lattice(self.spacing));
+        }
         let vel = pos.iter().map(|x| self.initial_velocity(x)).collect();
         Particles::new(pos, vel, self.density, self.spacing)
     }

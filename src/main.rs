@@ -101,6 +101,7 @@ enum StudyArg {
     Oscillation,
     Timestep,
     Smoothing,
+    Coalescence,
     All,
 }
 
@@ -470,18 +471,20 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
             StudyArg::Oscillation => "oscillation",
             StudyArg::Timestep => "timestep",
             StudyArg::Smoothing => "smoothing",
+            StudyArg::Coalescence => "coalescence",
             StudyArg::All => "all",
         },
         if quick { " --quick" } else { "" }
     );
     type Study = fn(&validate::ValidateOptions) -> std::io::Result<validate::StudyOutput>;
-    let studies: [(StudyArg, &str, Study); 6] = [
+    let studies: [(StudyArg, &str, Study); 7] = [
         (StudyArg::Square, "square", validate::square),
         (StudyArg::Laplace, "laplace", validate::laplace),
         (StudyArg::Currents, "currents", validate::currents),
         (StudyArg::Oscillation, "oscillation", validate::oscillation),
         (StudyArg::Timestep, "timestep", validate::timestep),
         (StudyArg::Smoothing, "smoothing", validate::smoothing),
+        (StudyArg::Coalescence, "coalescence", validate::coalescence),
     ];
     for (kind, name, f) in studies {
         if study != StudyArg::All && study != kind {

@@ -4,52 +4,14 @@
 //! RMS / largest error over band particles relative to the shape's mean `|kappa|`.
 
 use meniscus::interface::shapes::{
-    Cassini, ClosedCurve, Ellipse, PolarDrop, Superellipse, curvature_error, curve_particles,
-    mean_abs_curvature, min_radius_of_curvature,
+    ClosedCurve, Ellipse, PolarDrop, curvature_error, curve_particles, mean_abs_curvature,
+    min_radius_of_curvature,
 };
 use meniscus::interface::{SmoothingRule, SolverKind};
 use meniscus::{ReconstructionParams, reconstruct};
 
 fn shapes() -> Vec<(String, Box<dyn ClosedCurve>)> {
-    let lobed = |radius: f64, amplitude: f64, lobes: u32| -> Box<dyn ClosedCurve> {
-        Box::new(PolarDrop {
-            radius,
-            amplitude,
-            lobes,
-        })
-    };
-    vec![
-        ("lobed m 3, R/dx 25".into(), lobed(25.0, 0.12, 3)),
-        ("lobed m 4, R/dx 30".into(), lobed(30.0, 0.08, 4)),
-        ("lobed m 5, R/dx 40".into(), lobed(40.0, 0.04, 5)),
-        ("lobed m 6, R/dx 50".into(), lobed(50.0, 0.03, 6)),
-        ("lobed m 3, R/dx 60".into(), lobed(60.0, 0.12, 3)),
-        (
-            "Cassini 20 / 24".into(),
-            Box::new(Cassini { a: 20.0, b: 24.0 }),
-        ),
-        (
-            "Cassini 30 / 32".into(),
-            Box::new(Cassini { a: 30.0, b: 32.0 }),
-        ),
-        (
-            "rounded square 25, n 4".into(),
-            Box::new(Superellipse {
-                a: 25.0,
-                b: 25.0,
-                n: 4.0,
-            }),
-        ),
-        (
-            "rounded rectangle 40 x 25, n 4".into(),
-            Box::new(Superellipse {
-                a: 40.0,
-                b: 25.0,
-                n: 4.0,
-            }),
-        ),
-        ("ellipse 3:1".into(), Box::new(Ellipse { a: 72.0, b: 24.0 })),
-    ]
+    meniscus::interface::shapes::test_shapes()
 }
 
 fn error(curve: &dyn ClosedCurve, params: &ReconstructionParams) -> (f64, f64, f64) {

@@ -440,3 +440,58 @@ pub fn region_errors(
         })
         .collect()
 }
+
+/// The test shapes of the curvature studies (every smallest radius of curvature at least 8 dx, in
+/// `dx = 1`): lobed drops `r = R (1 + eps cos m t)` for m = 3 to 6 and R/dx 25 to 60, two Cassini
+/// ovals with a concave waist, a rounded square and rectangle (superellipses of exponent 4) and a
+/// 3:1 ellipse.
+pub fn test_shapes() -> Vec<(String, Box<dyn ClosedCurve>)> {
+    let lobed = |radius: f64, amplitude: f64, lobes: u32| -> Box<dyn ClosedCurve> {
+        Box::new(PolarDrop {
+            radius,
+            amplitude,
+            lobes,
+        })
+    };
+    let superellipse =
+        |a: f64, b: f64| -> Box<dyn ClosedCurve> { Box::new(Superellipse { a, b, n: 4.0 }) };
+    vec![
+        ("lobed m 3, R/dx 25".into(), lobed(25.0, 0.12, 3)),
+        ("lobed m 4, R/dx 30".into(), lobed(30.0, 0.08, 4)),
+        ("lobed m 5, R/dx 40".into(), lobed(40.0, 0.04, 5)),
+        ("lobed m 6, R/dx 50".into(), lobed(50.0, 0.03, 6)),
+        ("lobed m 3, R/dx 60".into(), lobed(60.0, 0.12, 3)),
+        (
+            "Cassini 20 / 24".into(),
+            Box::new(Cassini { a: 20.0, b: 24.0 }),
+        ),
+        (
+            "Cassini 30 / 32".into(),
+            Box::new(Cassini { a: 30.0, b: 32.0 }),
+        ),
+        ("rounded square 25, n 4".into(), superellipse(25.0, 25.0)),
+        (
+            "rounded rectangle 40 x 25, n 4".into(),
+            superellipse(40.0, 25.0),
+        ),
+        ("ellipse 3:1".into(), Box::new(Ellipse { a: 72.0, b: 24.0 })),
+    ]
+}
+
+/// Arc length of `curve` from `t = 0` to each of `ts` (trapezoidal on 4096 chords) and the
+/// curve's length.
+pub fn arc_lengths(curve: &(impl ClosedCurve + ?Sized), ts: &[f64]) -> (Vec<f64>, f64) {
+    let n = 4096;
+    let dt = std::f64::consts::TAU / n as f64;
+    let mut cumulative = vec![0.0; n + 1];
+    for i in 0..n {
+        let ds = (curve.point((i + 1) as f64 * dt) - curve.point(i as f64 * dt)).norm();
+        cumulative[i + 1] = cumulative[i] + ds;
+    }
+    let at = |t: f64| {
+        let t = t.rem_euclid(std::f64::consts::TAU) / dt;
+        let i = (t.floor() as usize).min(n - 1);
+        cumulative[i] + (t - i as f64) * (cumulative[i + 1] - cumulative[i])
+    };
+    (ts.iter().map(|&t| at(t)).collect(), cumulative[n])
+}
