@@ -106,3 +106,60 @@ fn every_shape_within_five_percent() {
         assert!(rms < 0.05 && max < 0.15, "{name}: rms {rms}, max {max}");
     }
 }
+
+/// A disordered filling (Poisson-disc points at the lattice's density) of a conic: the default fit
+/// follows the data's larger scatter (its tolerance is raised to it) and takes the conic; the
+/// discrepancy principle does the same on its own. Within the 7% bound for disordered sets;
+/// measured 0.23% / 0.65% / 0.63% / 2.9% (default) on the circles R/dx 20, 40 and the 2:1 and 3:1
+/// ellipses. With the lattice's fixed tolerances the default gave 35% / 87% / 25% / 2.9%.
+#[test]
+fn disordered_conics_are_fitted_as_conics() {
+    use meniscus::interface::shapes::poisson_disc_particles;
+    let curves: [Box<dyn ClosedCurve>; 4] = [
+        Box::new(PolarDrop {
+            radius: 20.0,
+            amplitude: 0.0,
+            lobes: 0,
+        }),
+        Box::new(PolarDrop {
+            radius: 40.0,
+            amplitude: 0.0,
+            lobes: 0,
+        }),
+        Box::new(Ellipse { a: 40.0, b: 20.0 }),
+        Box::new(Ellipse { a: 72.0, b: 24.0 }),
+    ];
+    for c in &curves {
+        let c = c.as_ref();
+        let p = poisson_disc_particles(|x| c.inside(x), c.extent() + 2.0, 1.0, 7);
+        let mean = mean_abs_curvature(c);
+        for params in [ReconstructionParams::new(1.0), discrepancy()] {
+            let rec = reconstruct(&p, &params).expect("reconstruction");
+            let (rms, max) = curvature_error(&rec.eval_points, &rec.kappa, &rec.in_band, c);
+            eprintln!(
+                "disordered conic ({} particles), {:?}: rms {:.2}%, max {:.1}%",
+                p.len(),
+                params.smoothing,
+                100.0 * rms / mean,
+                100.0 * max / mean
+            );
+            assert!(rms / mean < 0.07, "rms {}", rms / mean);
+        }
+    }
+}
+
+/// Target not met: a disordered filling of every non-conic shape within 7% RMS. Measured with the
+/// default 11-71%, with the discrepancy principle 6.8-20%.
+#[test]
+#[ignore]
+fn disordered_shapes_within_seven_percent() {
+    use meniscus::interface::shapes::poisson_disc_particles;
+    for (name, c) in shapes() {
+        let c = c.as_ref();
+        let p = poisson_disc_particles(|x| c.inside(x), c.extent() + 2.0, 1.0, 7);
+        let rec = reconstruct(&p, &ReconstructionParams::new(1.0)).expect("reconstruction");
+        let (rms, _) = curvature_error(&rec.eval_points, &rec.kappa, &rec.in_band, c);
+        let rel = rms / mean_abs_curvature(c);
+        assert!(rel < 0.07, "{name}: rms {rel}");
+    }
+}

@@ -26,6 +26,7 @@
 //! number of data points (a patch holds a bounded number of them, and a conic fit is `O(n)`).
 
 use super::local::PartitionOfUnity;
+use super::noise::{DISCREPANCY_FACTOR, estimate_noise};
 use super::rbf::CubicRbf;
 use super::{C_INTERFACE, Fit, InterfaceError};
 use crate::Vector;
@@ -118,6 +119,42 @@ fn thin<const D: usize>(points: &[Vector<D>], candidates: &[usize], min_dist: f6
     kept
 }
 
+/// The tolerances of `ap` raised to the scatter of the data where it exceeds them: when
+/// [`DISCREPANCY_FACTOR`] times the scatter the interface points show about a smooth interface
+/// ([`estimate_noise`]) is above `tolerance`, it becomes the tolerance and `max_distance` three
+/// times that (a point of a disordered set may lie three RMS from the curve).
+///
+/// The fixed tolerances are set by the lattice staircase (scatter 0.10-0.134 dx, times 1.8 below
+/// 0.25 dx, so lattice sets keep them, and with them the square's corners). A disordered particle set scatters more: on a Poisson-disc
+/// filling at the lattice density its points miss even the exact conic of a circle by more than
+/// 0.5 dx, the global conic is refused, and the 4 dx patches left give 35% (R/dx 20) and 87%
+/// (R/dx 40) curvature error on circles; following the scatter they take the conic (0.23%, 0.65%).
+fn follow_the_scatter<const D: usize>(
+    points: &[Vector<D>],
+    values: &[f64],
+    scale: f64,
+    ap: AdaptiveParams,
+) -> AdaptiveParams {
+    let on: Vec<Vector<D>> = points
+        .iter()
+        .zip(values)
+        .filter(|(_, v)| (**v - C_INTERFACE).abs() < 1e-12)
+        .map(|(p, _)| *p)
+        .collect();
+    let Some(scatter) = estimate_noise(&on, scale) else {
+        return ap;
+    };
+    let tolerance = DISCREPANCY_FACTOR * scatter;
+    if tolerance <= ap.tolerance {
+        return ap;
+    }
+    AdaptiveParams {
+        tolerance,
+        max_distance: ap.max_distance.max(3.0 * tolerance),
+        ..ap
+    }
+}
+
 /// Fits the scale hierarchy described in the module docs.
 pub(crate) fn fit_adaptive<const D: usize>(
     points: &[Vector<D>],
@@ -156,6 +193,7 @@ pub(crate) fn fit_adaptive<const D: usize>(
         return Err(bad("adaptive.spacing", ap.spacing, "in (0, 1)"));
     }
     let m = points.len();
+    let ap = follow_the_scatter(points, values, scale, ap);
     let origin = points.iter().sum::<Vector<D>>() / m.max(1) as f64;
     let global = CubicRbf::fit_polynomial(points, values, origin, scale, degree)?;
     // The distance test uses the points on the interface level when there are such points (the

@@ -495,3 +495,75 @@ pub fn arc_lengths(curve: &(impl ClosedCurve + ?Sized), ts: &[f64]) -> (Vec<f64>
     };
     (ts.iter().map(|&t| at(t)).collect(), cumulative[n])
 }
+
+/// A disordered filling at the lattice's density: Poisson-disc points (Bridson's algorithm,
+/// minimum distance `0.8 dx`, deterministic for a `seed`) over `[-extent, extent]^2`, rescaled so
+/// that their number density is exactly `1 / dx^2` over the box, kept where `inside`.
+pub fn poisson_disc_particles(
+    inside: impl Fn(&Vector<2>) -> bool,
+    extent: f64,
+    dx: f64,
+    seed: u64,
+) -> Vec<Vector<2>> {
+    let r = 0.8 * dx;
+    let side = 2.0 * extent;
+    let cell = r / 2f64.sqrt();
+    let n = (side / cell).ceil() as usize + 1;
+    let mut grid: Vec<Option<usize>> = vec![None; n * n];
+    let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(1);
+    let mut uniform = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let index = |p: &Vector<2>| {
+        let i = ((p.x / cell) as usize).min(n - 1);
+        let j = ((p.y / cell) as usize).min(n - 1);
+        (i, j)
+    };
+    let mut points: Vec<Vector<2>> = vec![Vector::<2>::new(0.5 * side, 0.5 * side)];
+    let (i0, j0) = index(&points[0]);
+    grid[j0 * n + i0] = Some(0);
+    let mut active = vec![0usize];
+    while let Some(&k) = active.last() {
+        let centre = points[k];
+        let mut placed = false;
+        for _ in 0..30 {
+            let a = std::f64::consts::TAU * uniform();
+            let d = r * (1.0 + uniform());
+            let p = centre + Vector::<2>::new(a.cos(), a.sin()) * d;
+            if p.x < 0.0 || p.y < 0.0 || p.x >= side || p.y >= side {
+                continue;
+            }
+            let (i, j) = index(&p);
+            let mut free = true;
+            'near: for jj in j.saturating_sub(2)..(j + 3).min(n) {
+                for ii in i.saturating_sub(2)..(i + 3).min(n) {
+                    if let Some(q) = grid[jj * n + ii]
+                        && (points[q] - p).norm() < r
+                    {
+                        free = false;
+                        break 'near;
+                    }
+                }
+            }
+            if free {
+                grid[j * n + i] = Some(points.len());
+                active.push(points.len());
+                points.push(p);
+                placed = true;
+                break;
+            }
+        }
+        if !placed {
+            active.pop();
+        }
+    }
+    let scale = (points.len() as f64 * dx * dx / (side * side)).sqrt();
+    points
+        .into_iter()
+        .map(|p| (p - Vector::<2>::repeat(0.5 * side)) * scale)
+        .filter(|p| inside(p))
+        .collect()
+}

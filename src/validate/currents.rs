@@ -6,60 +6,71 @@ use crate::plot::{self, Series};
 use crate::run::run;
 use std::fmt::Write as _;
 
-/// Spurious currents: a static drop at R/dx = 20 (10 with `--quick`); max |v| and kinetic energy
-/// at the end, with max |v| normalised by the capillary velocity `sigma / mu`.
+/// Spurious currents: static drops at R/dx = 10, 20 and 40 (10 and 20 with `--quick`), both
+/// models, to `t = 2 ms`; the largest particle speed at the end and its mean over the last quarter
+/// of the run ("settled"), normalised by the capillary velocity `sigma / mu`.
 pub fn currents(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
     let dx = 6.25e-5;
-    let ratio = if opts.quick { 10.0 } else { 20.0 };
-    let end = 5.0e-4;
+    let ratios: &[f64] = if opts.quick {
+        &[10.0, 20.0]
+    } else {
+        &[10.0, 20.0, 40.0]
+    };
+    let end = 2.0e-3;
     let mut out = StudyOutput::default();
     let _ = writeln!(
         out.report,
-        "## Spurious currents\n\nStatic drop R/dx = {ratio}, mu = 0.3, sigma = 0.05, to t = {end:e} s. Capillary velocity sigma/mu = {:.3} m/s.\n\n| model | max speed (m/s) | max speed / (sigma/mu) | kinetic energy (J/m) |\n| --- | --- | --- | --- |",
+        "## Spurious currents\n\nStatic drops, dx = {dx:e} m, mu = 0.3, sigma = 0.05, to t = {end:e} s. Capillary velocity sigma/mu = {:.3} m/s. Settled: the mean of the largest speed over the last quarter of the run.\n\n| model | R/dx | max speed at the end (m/s) | settled max speed / (sigma/mu) | kinetic energy at the end (J/m) | steps |\n| --- | --- | --- | --- | --- | --- |",
         0.05 / 0.3
     );
     let mut series = Vec::new();
     for model in MODELS {
-        let shape = format!(
-            "{{ kind = \"circle\", center = [0.0, 0.0], radius = {:e} }}",
-            ratio * dx
-        );
-        let case = drop_case(model, &shape, dx, end, 0.3);
-        let mut hist = Vec::new();
-        let mut last = (0.0, 0.0);
-        let summary = run(&case, &quiet(&opts.out_dir.join("runs")), |sim, _| {
-            last = (sim.particles.max_speed(), sim.particles.kinetic_energy());
-            hist.push((sim.time, last.0 / (case.sigma / case.viscosity)));
-        })
-        .map_err(std::io::Error::other)?;
-        out.cost.add_run(&summary);
-        let scale = case.sigma / case.viscosity;
-        let _ = writeln!(
-            out.report,
-            "| {model} | {:.3e} | {:.3e} | {:.3e} |",
-            last.0,
-            last.0 / scale,
-            last.1
-        );
-        out.rows.push(Row {
-            study: "currents".into(),
-            model: model.into(),
-            case: "static_drop".into(),
-            resolution: ratio,
-            quantity: "max_speed_over_capillary_velocity".into(),
-            simulated: last.0 / scale,
-            analytic: 0.0,
-        });
-        series.push(Series {
-            name: model.into(),
-            points: hist,
-            markers: false,
-        });
+        for &ratio in ratios {
+            let shape = format!(
+                "{{ kind = \"circle\", center = [0.0, 0.0], radius = {:e} }}",
+                ratio * dx
+            );
+            let case = drop_case(model, &shape, dx, end, 0.3);
+            let scale = case.sigma / case.viscosity;
+            let mut hist = Vec::new();
+            let mut last = (0.0, 0.0);
+            let (mut settled, mut count) = (0.0, 0usize);
+            let summary = run(&case, &quiet(&opts.out_dir.join("runs")), |sim, _| {
+                last = (sim.particles.max_speed(), sim.particles.kinetic_energy());
+                hist.push((sim.time, last.0 / scale));
+                if sim.time > 0.75 * end {
+                    settled += last.0;
+                    count += 1;
+                }
+            })
+            .map_err(std::io::Error::other)?;
+            out.cost.add_run(&summary);
+            let settled = settled / count.max(1) as f64 / scale;
+            let _ = writeln!(
+                out.report,
+                "| {model} | {ratio} | {:.3e} | {settled:.3e} | {:.3e} | {} |",
+                last.0, last.1, summary.steps
+            );
+            out.rows.push(Row {
+                study: "currents".into(),
+                model: model.into(),
+                case: "static_drop".into(),
+                resolution: ratio,
+                quantity: "max_speed_over_capillary_velocity".into(),
+                simulated: settled,
+                analytic: 0.0,
+            });
+            series.push(Series {
+                name: format!("{model} R/dx {ratio}"),
+                points: hist,
+                markers: false,
+            });
+        }
     }
     let fig = opts.out_dir.join("currents.png");
     plot::lines(
         &fig,
-        "Spurious currents, static drop",
+        "Spurious currents, static drops",
         "t (s)",
         "max |v| / (sigma/mu)",
         &series,
