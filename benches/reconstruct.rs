@@ -72,5 +72,32 @@ fn fit_only(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, whole, fit_only);
+/// The reconstruction as the solver calls it: the colour at the particles from a neighbour list,
+/// the solver's tangential spacing of 0.5 dx, the default fit.
+fn with_neighbors(c: &mut Criterion) {
+    use meniscus::interface::{Placement, reconstruct_with_neighbors};
+    use meniscus::kernel::{AnyKernel, KernelKind};
+    use meniscus::neighbors::{Domain, NeighborList};
+    let mut group = c.benchmark_group("reconstruct_with_neighbors");
+    group.sample_size(10);
+    for ratio in [20.0, 40.0, 113.0] {
+        let pts = circle(ratio);
+        let kernel = AnyKernel::new(KernelKind::Quintic, 1.0, 2);
+        let nl = NeighborList::build(&pts, &kernel, &Domain::Free);
+        let params = ReconstructionParams {
+            placement: Placement::Normal {
+                tangential_spacing: 0.5,
+                offset: 0.5,
+                sampled_values: false,
+            },
+            ..ReconstructionParams::new(1.0)
+        };
+        group.bench_function(format!("N_{}", pts.len()), |b| {
+            b.iter(|| reconstruct_with_neighbors(&pts, &nl, &params).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, whole, fit_only, with_neighbors);
 criterion_main!(benches);

@@ -48,11 +48,6 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
         }
     }
 
-    #[inline]
-    fn counts(&self, j: usize) -> bool {
-        self.only.is_none_or(|(l, k)| l[j] == k)
-    }
-
     /// The kernel used for sampling.
     pub fn kernel(&self) -> &AnyKernel {
         &self.kernel
@@ -61,12 +56,23 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
     /// `C_sph(x)`.
     pub fn value(&self, x: &Vector<D>) -> f64 {
         let mut c = 0.0;
-        self.grid
-            .for_each_near(self.positions, x, self.kernel.support(), |j, _, r| {
-                if self.counts(j) {
+        let support = self.kernel.support();
+        // Two loops rather than a test per neighbour: the unrestricted one is the hot path.
+        match self.only {
+            None => self
+                .grid
+                .for_each_near(self.positions, x, support, |_, _, r| {
                     c += self.kernel.w(r);
-                }
-            });
+                }),
+            Some((labels, label)) => {
+                self.grid
+                    .for_each_near(self.positions, x, support, |j, _, r| {
+                        if labels[j] == label {
+                            c += self.kernel.w(r);
+                        }
+                    })
+            }
+        }
         c * self.volume
     }
 
@@ -74,13 +80,24 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
     pub fn value_and_gradient(&self, x: &Vector<D>) -> (f64, Vector<D>) {
         let mut c = 0.0;
         let mut g = Vector::<D>::zeros();
-        self.grid
-            .for_each_near(self.positions, x, self.kernel.support(), |j, d, r| {
-                if self.counts(j) {
+        let support = self.kernel.support();
+        match self.only {
+            None => self
+                .grid
+                .for_each_near(self.positions, x, support, |_, d, r| {
                     c += self.kernel.w(r);
                     g += self.kernel.grad_w(&d, r);
-                }
-            });
+                }),
+            Some((labels, label)) => {
+                self.grid
+                    .for_each_near(self.positions, x, support, |j, d, r| {
+                        if labels[j] == label {
+                            c += self.kernel.w(r);
+                            g += self.kernel.grad_w(&d, r);
+                        }
+                    })
+            }
+        }
         (c * self.volume, g * self.volume)
     }
 

@@ -78,15 +78,22 @@ pub fn label_within<const D: usize>(points: &[Vector<D>], link: f64) -> (Vec<u32
 /// Connected components of the particles of `nl` with an edge between particles closer than
 /// `link` (at most the list's support), minimum-image in a periodic box.
 pub fn label_from_list<const D: usize>(nl: &NeighborList<D>, link: f64) -> (Vec<u32>, usize) {
+    use rayon::prelude::*;
     let l2 = link * link;
-    label_pairs(
-        nl.len(),
-        (0..nl.len()).flat_map(|i| {
+    // The pair scan streams the whole list; it runs in parallel, the union of the few edges it
+    // keeps (about two per particle on a lattice) runs after it.
+    let edges: Vec<(u32, u32)> = (0..nl.len())
+        .into_par_iter()
+        .flat_map_iter(|i| {
             nl.of(i)
                 .iter()
                 .filter(move |p| p.j() > i && p.r2() < l2)
-                .map(move |p| (i, p.j()))
-        }),
+                .map(move |p| (i as u32, p.j() as u32))
+        })
+        .collect();
+    label_pairs(
+        nl.len(),
+        edges.into_iter().map(|(i, j)| (i as usize, j as usize)),
     )
 }
 

@@ -22,6 +22,9 @@ use rayon::prelude::*;
 /// 1.1 times the largest ratio, so that the smoothing of an exact conic reaches the conic.
 pub const DISCREPANCY_FACTOR: f64 = 1.8;
 
+/// Most points predicted for one estimate.
+pub const MAX_SAMPLES: usize = 256;
+
 /// Radius (units of `dx`) of the neighbourhood each point is predicted from.
 pub const NOISE_RADIUS: f64 = 4.0;
 
@@ -33,9 +36,13 @@ pub fn estimate_noise<const D: usize>(points: &[Vector<D>], spacing: f64) -> Opt
     // Height function: 1, the D - 1 tangent coordinates, their quadratic monomials.
     let t = D - 1;
     let terms = 1 + t + t * (t + 1) / 2;
+    // A bounded, evenly spread subset of the points is predicted: the estimate is a mean of
+    // squares, and 256 of them fix it to a few percent at a bounded cost.
+    let stride = points.len().div_ceil(MAX_SAMPLES).max(1);
     let samples: Vec<(f64, f64)> = points
         .par_iter()
         .enumerate()
+        .step_by(stride)
         .filter_map(|(k, x)| {
             let mut nb: Vec<Vector<D>> = Vec::new();
             grid.for_each_near(points, x, radius, |j, _, _| {
