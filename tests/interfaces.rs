@@ -5,11 +5,17 @@ use meniscus::Vector;
 use meniscus::interface::shapes::{Boundary, PolarDrop, region_errors, region_particles};
 use meniscus::{ReconstructionParams, reconstruct};
 
-fn circle(r: f64) -> PolarDrop {
-    PolarDrop {
-        radius: r,
-        amplitude: 0.0,
-        lobes: 0,
+/// Two interfaces fitted, none flagged, and each with a band of more than `band` particles and an
+/// error within 1% RMS and 2% at any particle.
+fn assert_two_clean_interfaces(
+    (errs, interfaces, flagged): &(Vec<(f64, f64, usize)>, usize, usize),
+    band: usize,
+) {
+    assert_eq!(*interfaces, 2);
+    assert_eq!(*flagged, 0);
+    for e in errs {
+        assert!(e.2 > band, "band of {} particles", e.2);
+        assert!(e.0 < 0.01 && e.1 < 0.02, "rms {} max {}", e.0, e.1);
     }
 }
 
@@ -31,14 +37,15 @@ fn off(x: f64, y: f64) -> Vector<2> {
 #[test]
 fn neighbouring_drops_are_reconstructed_as_lone_drops() {
     let r = 20.0;
-    let (lone, _, _) = measure(&[Boundary::drop(circle(r), off(0.0, 0.0))]);
+    let (lone, _, _) = measure(&[Boundary::drop(PolarDrop::circle(r), off(0.0, 0.0))]);
     for gap in [1.0, 2.0, 3.0, 4.0] {
         let c = r + 0.5 * gap;
         let parts = [
-            Boundary::drop(circle(r), off(-c, 0.0)),
-            Boundary::drop(circle(r), off(c, 0.0)),
+            Boundary::drop(PolarDrop::circle(r), off(-c, 0.0)),
+            Boundary::drop(PolarDrop::circle(r), off(c, 0.0)),
         ];
-        let (errs, interfaces, flagged) = measure(&parts);
+        let m = measure(&parts);
+        let (errs, interfaces, flagged) = &m;
         eprintln!(
             "two drops R/dx {r}, {gap} dx apart: {interfaces} interfaces, {flagged} flagged, rms {:.2}% / {:.2}% (lone drop {:.2}%), max {:.2}% / {:.2}%",
             100.0 * errs[0].0,
@@ -47,12 +54,7 @@ fn neighbouring_drops_are_reconstructed_as_lone_drops() {
             100.0 * errs[0].1,
             100.0 * errs[1].1
         );
-        assert_eq!(interfaces, 2);
-        assert_eq!(flagged, 0);
-        for e in &errs {
-            assert!(e.2 > 200, "band of {} particles", e.2);
-            assert!(e.0 < 0.01 && e.1 < 0.02, "rms {} max {}", e.0, e.1);
-        }
+        assert_two_clean_interfaces(&m, 200);
     }
 }
 
@@ -64,10 +66,11 @@ fn annulus_and_bubble_have_two_interfaces_with_their_own_sign() {
         (30.0, 10.0, off(8.0, 5.0)),
     ] {
         let parts = [
-            Boundary::drop(circle(outer), off(0.0, 0.0)),
-            Boundary::hole(circle(inner), at),
+            Boundary::drop(PolarDrop::circle(outer), off(0.0, 0.0)),
+            Boundary::hole(PolarDrop::circle(inner), at),
         ];
-        let (errs, interfaces, flagged) = measure(&parts);
+        let m = measure(&parts);
+        let (errs, interfaces, flagged) = &m;
         eprintln!(
             "drop R/dx {outer} with a hole of {inner} at {:.1},{:.1}: {interfaces} interfaces, {flagged} flagged, rms outer {:.2}% inner {:.2}%, max {:.2}% / {:.2}%",
             at.x,
@@ -77,12 +80,7 @@ fn annulus_and_bubble_have_two_interfaces_with_their_own_sign() {
             100.0 * errs[0].1,
             100.0 * errs[1].1
         );
-        assert_eq!(interfaces, 2);
-        assert_eq!(flagged, 0);
-        for e in &errs {
-            assert!(e.2 > 100);
-            assert!(e.0 < 0.01 && e.1 < 0.02, "rms {} max {}", e.0, e.1);
-        }
+        assert_two_clean_interfaces(&m, 100);
     }
 }
 
@@ -92,8 +90,8 @@ fn annulus_and_bubble_have_two_interfaces_with_their_own_sign() {
 fn interfaces_within_the_kernel_support_are_flagged() {
     let ring = |inner: f64| {
         measure(&[
-            Boundary::drop(circle(30.0), off(0.0, 0.0)),
-            Boundary::hole(circle(inner), off(0.0, 0.0)),
+            Boundary::drop(PolarDrop::circle(30.0), off(0.0, 0.0)),
+            Boundary::hole(PolarDrop::circle(inner), off(0.0, 0.0)),
         ])
     };
     let (errs, interfaces, flagged) = ring(27.0);
@@ -112,7 +110,7 @@ fn interfaces_within_the_kernel_support_are_flagged() {
 /// reconstructed.
 #[test]
 fn a_sliver_beside_a_drop_is_flagged_and_the_drop_kept() {
-    let drop = Boundary::drop(circle(20.0), off(0.0, 0.0));
+    let drop = Boundary::drop(PolarDrop::circle(20.0), off(0.0, 0.0));
     let mut p = region_particles(std::slice::from_ref(&drop), 1.0);
     let sliver: Vec<Vector<2>> = (0..15)
         .map(|i| Vector::<2>::new(25.5, i as f64 - 7.0))

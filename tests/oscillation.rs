@@ -71,18 +71,7 @@ fn drop_at_rest_keeps_its_shape_at_low_viscosity() {
 /// outward into the surface, it is +6.7% (see `shifting::shift_vectors`).
 #[test]
 fn rbf_released_drop_half_period_at_r_over_dx_20_is_within_3_percent() {
-    let rd = meniscus::validate::released_drop("rbf", 0.2, 20.0, 0.03).expect("the run holds");
-    let err = (rd.half_period - rd.analytic_half_period) / rd.analytic_half_period;
-    eprintln!(
-        "released drop, R/dx = 20, sigma = 0.2: half period {:.5e} s vs {:.5e} s ({:+.2}%), a/R {:.4} -> {:.4}, {} steps in {:.0} s",
-        rd.half_period,
-        rd.analytic_half_period,
-        100.0 * err,
-        rd.initial,
-        rd.overshoot,
-        rd.steps,
-        rd.wall_seconds
-    );
+    let err = mode_error("rbf", None, 2, 20.0);
     assert!(err.abs() < 0.03, "half period error {err}");
 }
 

@@ -15,8 +15,17 @@ fn shapes() -> Vec<(String, Box<dyn ClosedCurve>)> {
 }
 
 fn error(curve: &dyn ClosedCurve, params: &ReconstructionParams) -> (f64, f64, f64) {
-    let p = curve_particles(curve, 1.0);
-    let rec = reconstruct(&p, params).expect("reconstruction");
+    error_on(&curve_particles(curve, 1.0), curve, params)
+}
+
+/// `(rms, max)` relative to the mean `|kappa|` and the fit's `rho`, on the particles `p` filling
+/// `curve`.
+fn error_on(
+    p: &[meniscus::Vector<2>],
+    curve: &dyn ClosedCurve,
+    params: &ReconstructionParams,
+) -> (f64, f64, f64) {
+    let rec = reconstruct(p, params).expect("reconstruction");
     let (rms, max) = curvature_error(&rec.eval_points, &rec.kappa, &rec.in_band, curve);
     let mean = mean_abs_curvature(curve);
     (rms / mean, max / mean, rec.rho_scaled)
@@ -45,11 +54,7 @@ fn the_shapes_are_resolved() {
 fn discrepancy_keeps_conics_at_the_conic_limit() {
     let fixed = ReconstructionParams::new(1.0);
     let curves: [Box<dyn ClosedCurve>; 3] = [
-        Box::new(PolarDrop {
-            radius: 25.0,
-            amplitude: 0.0,
-            lobes: 0,
-        }),
+        Box::new(PolarDrop::circle(25.0)),
         Box::new(Ellipse { a: 40.0, b: 20.0 }),
         Box::new(Ellipse { a: 72.0, b: 24.0 }),
     ];
@@ -116,34 +121,24 @@ fn every_shape_within_five_percent() {
 fn disordered_conics_are_fitted_as_conics() {
     use meniscus::interface::shapes::poisson_disc_particles;
     let curves: [Box<dyn ClosedCurve>; 4] = [
-        Box::new(PolarDrop {
-            radius: 20.0,
-            amplitude: 0.0,
-            lobes: 0,
-        }),
-        Box::new(PolarDrop {
-            radius: 40.0,
-            amplitude: 0.0,
-            lobes: 0,
-        }),
+        Box::new(PolarDrop::circle(20.0)),
+        Box::new(PolarDrop::circle(40.0)),
         Box::new(Ellipse { a: 40.0, b: 20.0 }),
         Box::new(Ellipse { a: 72.0, b: 24.0 }),
     ];
     for c in &curves {
         let c = c.as_ref();
         let p = poisson_disc_particles(|x| c.inside(x), c.extent() + 2.0, 1.0, 7);
-        let mean = mean_abs_curvature(c);
         for params in [ReconstructionParams::new(1.0), discrepancy()] {
-            let rec = reconstruct(&p, &params).expect("reconstruction");
-            let (rms, max) = curvature_error(&rec.eval_points, &rec.kappa, &rec.in_band, c);
+            let (rms, max, _) = error_on(&p, c, &params);
             eprintln!(
                 "disordered conic ({} particles), {:?}: rms {:.2}%, max {:.1}%",
                 p.len(),
                 params.smoothing,
-                100.0 * rms / mean,
-                100.0 * max / mean
+                100.0 * rms,
+                100.0 * max
             );
-            assert!(rms / mean < 0.07, "rms {}", rms / mean);
+            assert!(rms < 0.07, "rms {rms}");
         }
     }
 }
@@ -157,9 +152,7 @@ fn disordered_shapes_within_seven_percent() {
     for (name, c) in shapes() {
         let c = c.as_ref();
         let p = poisson_disc_particles(|x| c.inside(x), c.extent() + 2.0, 1.0, 7);
-        let rec = reconstruct(&p, &ReconstructionParams::new(1.0)).expect("reconstruction");
-        let (rms, _) = curvature_error(&rec.eval_points, &rec.kappa, &rec.in_band, c);
-        let rel = rms / mean_abs_curvature(c);
+        let (rel, _, _) = error_on(&p, c, &ReconstructionParams::new(1.0));
         assert!(rel < 0.07, "{name}: rms {rel}");
     }
 }

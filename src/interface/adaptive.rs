@@ -25,10 +25,11 @@
 //! so the test compares geometry, whatever the slope of the data. Every step is linear in the
 //! number of data points (a patch holds a bounded number of them, and a conic fit is `O(n)`).
 
+use super::data_points::{on_level, on_level_points};
 use super::local::PartitionOfUnity;
 use super::noise::{DISCREPANCY_FACTOR, estimate_noise};
 use super::rbf::CubicRbf;
-use super::{C_INTERFACE, Fit, InterfaceError};
+use super::{Fit, InterfaceError};
 use crate::Vector;
 use crate::neighbors::CellGrid;
 use rayon::prelude::*;
@@ -135,12 +136,7 @@ fn follow_the_scatter<const D: usize>(
     scale: f64,
     ap: AdaptiveParams,
 ) -> AdaptiveParams {
-    let on: Vec<Vector<D>> = points
-        .iter()
-        .zip(values)
-        .filter(|(_, v)| (**v - C_INTERFACE).abs() < 1e-12)
-        .map(|(p, _)| *p)
-        .collect();
+    let on = on_level_points(points, values);
     let Some(scatter) = estimate_noise(&on, scale) else {
         return ap;
     };
@@ -201,10 +197,7 @@ pub(crate) fn fit_adaptive<const D: usize>(
     // than the data (the contour points scatter by about 0.15 dx across the interface, which
     // attenuates the fitted slope), so the off-level points sit at a spurious distance from
     // their level sets.
-    let on_level: Vec<bool> = values
-        .iter()
-        .map(|f| (f - C_INTERFACE).abs() < 1e-12)
-        .collect();
+    let on_level: Vec<bool> = values.iter().map(|&f| on_level(f)).collect();
     let n_on = on_level.iter().filter(|&&b| b).count();
     let tested: Vec<bool> = if 10 * n_on >= m {
         on_level

@@ -53,26 +53,31 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
         &self.kernel
     }
 
-    /// `C_sph(x)`.
-    pub fn value(&self, x: &Vector<D>) -> f64 {
-        let mut c = 0.0;
+    /// Calls `f(x - x_j, |x - x_j|)` for every particle `j` that colours the field within the
+    /// kernel's support of `x`. Two loops rather than a label test per neighbour: the
+    /// unrestricted one is the hot path.
+    #[inline]
+    fn for_each_colouring(&self, x: &Vector<D>, mut f: impl FnMut(Vector<D>, f64)) {
         let support = self.kernel.support();
-        // Two loops rather than a test per neighbour: the unrestricted one is the hot path.
         match self.only {
             None => self
                 .grid
-                .for_each_near(self.positions, x, support, |_, _, r| {
-                    c += self.kernel.w(r);
-                }),
+                .for_each_near(self.positions, x, support, |_, d, r| f(d, r)),
             Some((labels, label)) => {
                 self.grid
-                    .for_each_near(self.positions, x, support, |j, _, r| {
+                    .for_each_near(self.positions, x, support, |j, d, r| {
                         if labels[j] == label {
-                            c += self.kernel.w(r);
+                            f(d, r)
                         }
                     })
             }
         }
+    }
+
+    /// `C_sph(x)`.
+    pub fn value(&self, x: &Vector<D>) -> f64 {
+        let mut c = 0.0;
+        self.for_each_colouring(x, |_, r| c += self.kernel.w(r));
         c * self.volume
     }
 
@@ -80,24 +85,10 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
     pub fn value_and_gradient(&self, x: &Vector<D>) -> (f64, Vector<D>) {
         let mut c = 0.0;
         let mut g = Vector::<D>::zeros();
-        let support = self.kernel.support();
-        match self.only {
-            None => self
-                .grid
-                .for_each_near(self.positions, x, support, |_, d, r| {
-                    c += self.kernel.w(r);
-                    g += self.kernel.grad_w(&d, r);
-                }),
-            Some((labels, label)) => {
-                self.grid
-                    .for_each_near(self.positions, x, support, |j, d, r| {
-                        if labels[j] == label {
-                            c += self.kernel.w(r);
-                            g += self.kernel.grad_w(&d, r);
-                        }
-                    })
-            }
-        }
+        self.for_each_colouring(x, |d, r| {
+            c += self.kernel.w(r);
+            g += self.kernel.grad_w(&d, r);
+        });
         (c * self.volume, g * self.volume)
     }
 

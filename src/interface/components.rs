@@ -10,8 +10,9 @@
 //! (a film or a thread thinner than the support) their colours are not separable; the band
 //! particles there are flagged, not silently blended.
 
+use super::Fit;
+use super::data_points::on_level;
 use super::rbf::FieldEval;
-use super::{C_INTERFACE, Fit};
 use crate::Vector;
 use crate::neighbors::{CellGrid, NeighborList};
 
@@ -106,9 +107,7 @@ pub fn label_interfaces<const D: usize>(
     values: &[f64],
     link: f64,
 ) -> (Vec<u32>, usize) {
-    let on: Vec<usize> = (0..points.len())
-        .filter(|&k| (values[k] - C_INTERFACE).abs() < 1e-12)
-        .collect();
+    let on: Vec<usize> = (0..points.len()).filter(|&k| on_level(values[k])).collect();
     if on.is_empty() {
         return (vec![0; points.len()], 1);
     }

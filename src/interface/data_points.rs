@@ -43,6 +43,25 @@ impl Default for Placement {
     }
 }
 
+/// Whether a data value is the interface level itself (the centre of a normal triple, placed on
+/// `C_sph = C_I` and given `C_I` exactly).
+pub(crate) fn on_level(value: f64) -> bool {
+    (value - C_INTERFACE).abs() < 1e-12
+}
+
+/// The data points whose values are on the interface level ([`on_level`]).
+pub(crate) fn on_level_points<const D: usize>(
+    points: &[Vector<D>],
+    values: &[f64],
+) -> Vec<Vector<D>> {
+    points
+        .iter()
+        .zip(values)
+        .filter(|(_, v)| on_level(**v))
+        .map(|(x, _)| *x)
+        .collect()
+}
+
 /// Data points and their values.
 pub(crate) struct DataPoints<const D: usize> {
     pub points: Vec<Vector<D>>,

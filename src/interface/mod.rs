@@ -460,23 +460,25 @@ fn fit_cluster<const D: usize>(
     let mut fits = Vec::new();
     let mut first_err = None;
     for k in 0..count as u32 {
-        let (pts, vals): (Vec<Vector<D>>, Vec<f64>) = if count == 1 {
-            (dp.points.clone(), dp.values.clone())
+        // One interface (the common case) fits the data points as they are, without a copy.
+        let subset: (Vec<Vector<D>>, Vec<f64>);
+        let (pts, vals): (&[Vector<D>], &[f64]) = if count == 1 {
+            (&dp.points, &dp.values)
         } else {
-            (0..dp.points.len())
+            subset = (0..dp.points.len())
                 .filter(|&j| labels[j] == k)
                 .map(|j| (dp.points[j], dp.values[j]))
-                .unzip()
+                .unzip();
+            (&subset.0, &subset.1)
         };
-        let on_level: Vec<Vector<D>> = pts
-            .iter()
-            .zip(&vals)
-            .filter(|(_, v)| (**v - C_INTERFACE).abs() < 1e-12)
-            .map(|(x, _)| *x)
-            .collect();
-        match fit_data(&pts, &vals, p) {
+        match fit_data(pts, vals, p) {
             Ok((fit, rho)) => {
-                let on = if on_level.is_empty() { pts } else { on_level };
+                let on_level = data_points::on_level_points(pts, vals);
+                let on = if on_level.is_empty() {
+                    pts.to_vec()
+                } else {
+                    on_level
+                };
                 fits.push((fit, on, rho));
             }
             Err(e) => {
@@ -727,12 +729,7 @@ fn discrepancy_target<const D: usize>(
         noise >= 0.0,
         ">= 0 (units of dx; 0 estimates it)",
     )?;
-    let on: Vec<Vector<D>> = points
-        .iter()
-        .zip(values)
-        .filter(|(_, v)| (**v - C_INTERFACE).abs() < 1e-12)
-        .map(|(x, _)| *x)
-        .collect();
+    let on = data_points::on_level_points(points, values);
     let sigma = if noise > 0.0 {
         noise
     } else {
@@ -747,7 +744,7 @@ fn discrepancy_target<const D: usize>(
         Placement::Normal { offset, .. } => {
             let off: Vec<f64> = values
                 .iter()
-                .filter(|v| (**v - C_INTERFACE).abs() >= 1e-12)
+                .filter(|v| !data_points::on_level(**v))
                 .map(|v| (v - C_INTERFACE).abs() / offset)
                 .collect();
             off.iter().sum::<f64>() / off.len().max(1) as f64

@@ -79,6 +79,15 @@ pub struct PolarDrop {
 }
 
 impl PolarDrop {
+    /// The circle of radius `radius` (no lobes).
+    pub fn circle(radius: f64) -> Self {
+        Self {
+            radius,
+            amplitude: 0.0,
+            lobes: 0,
+        }
+    }
+
     fn r(&self, t: f64) -> (f64, f64, f64) {
         let k = self.lobes as f64;
         let (s, c) = (k * t).sin_cos();

@@ -16,11 +16,7 @@ fn jitter(mut p: Vec<Vector<2>>, amount: f64, seed: u64) -> Vec<Vector<2>> {
 }
 
 fn circle(r: f64) -> PolarDrop {
-    PolarDrop {
-        radius: r,
-        amplitude: 0.0,
-        lobes: 0,
-    }
+    PolarDrop::circle(r)
 }
 
 /// RMS over band particles of (kappa - 1/R) R.

@@ -2,43 +2,31 @@
 //! rings down to a circle of the two drops' area, and its pressure settles at Laplace's jump; the
 //! reconstruction follows the one interface with its concave neck through the merger.
 
-use super::{MODELS, Row, StudyOutput, ValidateOptions, quiet};
+use super::{MODELS, Row, StudyOutput, ValidateOptions, drops_case, quiet};
 use crate::Vector;
-use crate::case::{self, Case};
+use crate::case::Case;
 use crate::interface::{ReconstructionParams, reconstruct};
 use crate::plot::{self, Scene, Series};
 use crate::run::{equivalent_radius, run};
 use std::fmt::Write as _;
 use std::time::Instant;
 
-/// Density, viscosity and surface tension of the coalescence runs (SI units).
-pub const COALESCENCE_FLUID: (f64, f64, f64) = (1000.0, 0.1, 0.05);
+/// Viscosity of the coalescence runs, Pa s (the fluid is otherwise [`super::drop_case`]'s: rho = 1000,
+/// sigma = 0.05).
+pub const COALESCENCE_VISCOSITY: f64 = 0.1;
 
 /// The case of two drops of radius `radius` (m) on lattices of spacing `dx`, touching at the
 /// origin (their nearest particles one spacing apart), at rest, run to `end`.
 pub fn coalescence_case(model: &str, radius: f64, dx: f64, end: f64) -> Case<2> {
-    let (rho, mu, sigma) = COALESCENCE_FLUID;
-    let text = format!(
-        r#"
-dimension = 2
-[fluid]
-density = {rho:e}
-viscosity = {mu:e}
-surface_tension = {sigma:e}
-[particles]
-spacing = {dx:e}
-shape = {{ kind = "circle", center = [{left:e}, 0.0], radius = {radius:e} }}
-also = [{{ kind = "circle", center = [{radius:e}, 0.0], radius = {radius:e} }}]
-[surface_tension]
-model = "{model}"
-[time]
-end = {end:e}
-"#,
-        left = -radius
-    );
-    case::parse(&text)
-        .and_then(|c| c.validate::<2>("coalescence"))
-        .expect("the coalescence cases are valid")
+    let drop =
+        |x: f64| format!("{{ kind = \"circle\", center = [{x:e}, 0.0], radius = {radius:e} }}");
+    drops_case(
+        model,
+        &[&drop(-radius), &drop(radius)],
+        dx,
+        end,
+        COALESCENCE_VISCOSITY,
+    )
 }
 
 /// What a coalescence run gives.
@@ -98,7 +86,8 @@ pub fn coalescence(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
     let radius = ratio * dx;
     let end = 1.0e-2;
     let times = [0.0, 1.0e-3, 2.5e-3, 5.0e-3, 1.0e-2];
-    let (rho, mu, sigma) = COALESCENCE_FLUID;
+    let case = coalescence_case("rbf", radius, dx, end);
+    let (rho, mu, sigma) = (case.density, case.viscosity, case.sigma);
     let mut out = StudyOutput::default();
     let _ = writeln!(
         out.report,

@@ -132,6 +132,13 @@ const MODELS: [&str; 2] = ["rbf", "morris"];
 /// particles `dx` apart filling `shape` (a case file's inline table), run to `end`: the case of
 /// the square-droplet, Laplace and currents studies, and of the tests and benches.
 pub fn drop_case(model: &str, shape: &str, dx: f64, end: f64, viscosity: f64) -> Case<2> {
+    drops_case(model, &[shape], dx, end, viscosity)
+}
+
+/// [`drop_case`] with several drops: `shapes[0]` is `particles.shape`, the rest
+/// `particles.also`.
+pub fn drops_case(model: &str, shapes: &[&str], dx: f64, end: f64, viscosity: f64) -> Case<2> {
+    let (shape, also) = shapes.split_first().expect("at least one shape");
     let text = format!(
         r#"
 dimension = 2
@@ -142,11 +149,13 @@ surface_tension = 0.05
 [particles]
 spacing = {dx:e}
 shape = {shape}
+also = [{also}]
 [surface_tension]
 model = "{model}"
 [time]
 end = {end:e}
-"#
+"#,
+        also = also.join(", ")
     );
     case::parse(&text)
         .and_then(|c| c.validate::<2>("validate"))

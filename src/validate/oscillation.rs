@@ -4,7 +4,7 @@
 
 use super::fit::{PeriodFit, fit_damped_sine, log_log_slope};
 use super::mode2::{mode2_moment, mode2_stiffness};
-use super::modes::{released_drop, released_run};
+use super::modes::{ReleasedDrop, released_drop, released_run};
 use super::report::{fmt_or, pct};
 use super::theory::{damped_period, mode_damped_period, oscillation_gamma, oscillation_omega};
 use super::timestep::{TIMESTEP_SIGMA, TIMESTEP_U0, capillary_time};
@@ -469,25 +469,8 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
     for model in MODELS {
         for &sigma in &OSC_SIGMAS {
             let analytic = 0.5 * damped_period(sigma, OSC_VISCOSITY, rho, r);
-            let (sim_half, line) = match released_drop(model, sigma, ratio, eps) {
-                Ok(rd) => (
-                    rd.half_period,
-                    format!(
-                        "{} | {:.4e} | {} | {:.4} | {:.4} | {} | {:.0}",
-                        fmt_or(rd.half_period, 4),
-                        analytic,
-                        pct((rd.half_period - analytic) / analytic),
-                        rd.initial,
-                        rd.overshoot,
-                        rd.steps,
-                        rd.wall_seconds
-                    ),
-                ),
-                Err(e) => (
-                    f64::NAN,
-                    format!("- | {analytic:.4e} | - | - | - | - | stopped: {e}"),
-                ),
-            };
+            let (sim_half, line) =
+                released_cells(released_drop(model, sigma, ratio, eps), analytic);
             let _ = writeln!(out.report, "| {model} | {sigma} | {line} |");
             out.rows.push(Row {
                 study: "oscillation".into(),
@@ -520,25 +503,7 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             let analytic = 0.5 * mode_damped_period(n, sigma, OSC_VISCOSITY, rho, r);
             let mut spec = OscillationSpec::linear(model, sigma, ratio, 1.0);
             spec.fit = fit;
-            let (sim_half, line) = match released_run(spec, n, eps) {
-                Ok(rd) => (
-                    rd.half_period,
-                    format!(
-                        "{} | {:.4e} | {} | {:.4} | {:.4} | {} | {:.0}",
-                        fmt_or(rd.half_period, 4),
-                        analytic,
-                        pct((rd.half_period - analytic) / analytic),
-                        rd.initial,
-                        rd.overshoot,
-                        rd.steps,
-                        rd.wall_seconds
-                    ),
-                ),
-                Err(e) => (
-                    f64::NAN,
-                    format!("- | {analytic:.4e} | - | - | - | - | stopped: {e}"),
-                ),
-            };
+            let (sim_half, line) = released_cells(released_run(spec, n, eps), analytic);
             eprintln!("  mode {n} {label}: half period {sim_half:.4e} s vs {analytic:.4e} s");
             let _ = writeln!(out.report, "| {label} | {n} | {line} |");
             out.rows.push(Row {
@@ -668,6 +633,30 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         "Time series of every run (every step): `oscillation_quadrant.csv`.\n"
     );
     Ok(out)
+}
+
+/// The simulated half period of a released run and its table cells after the first column(s):
+/// half period, analytic, error, a/R at release, most negative a/R, steps, run time.
+fn released_cells(result: Result<ReleasedDrop, String>, analytic: f64) -> (f64, String) {
+    match result {
+        Ok(rd) => (
+            rd.half_period,
+            format!(
+                "{} | {:.4e} | {} | {:.4} | {:.4} | {} | {:.0}",
+                fmt_or(rd.half_period, 4),
+                analytic,
+                pct((rd.half_period - analytic) / analytic),
+                rd.initial,
+                rd.overshoot,
+                rd.steps,
+                rd.wall_seconds
+            ),
+        ),
+        Err(e) => (
+            f64::NAN,
+            format!("- | {analytic:.4e} | - | - | - | - | stopped: {e}"),
+        ),
+    }
 }
 
 fn push_trace_csv(csv: &mut String, run: &str, model: &str, sigma: f64, tr: &OscillationTrace) {
