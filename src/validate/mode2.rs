@@ -2,17 +2,8 @@
 //! force balance, without the initial velocity field's other modes or a fit's noise, to tell a
 //! wrong force from a wrong oscillation (the run released from rest is in [`super::modes`]).
 
+use super::modes::mode_moment;
 use super::oscillation::{OSC_DENSITY, OscillationSpec};
-
-/// `mean((x - cx)^2 - (y - cy)^2)` about the centroid: `R a` for an edge `r = R + a cos 2 theta`.
-pub(super) fn mode2_moment(p: &crate::particles::Particles<2>) -> f64 {
-    let c = p.centroid();
-    p.pos
-        .iter()
-        .map(|x| (x[0] - c[0]).powi(2) - (x[1] - c[1]).powi(2))
-        .sum::<f64>()
-        / p.len().max(1) as f64
-}
 
 /// Strains the particles into the mode-2 shape, `x (1 + eps)`, `y (1 - eps)` about the origin.
 fn strain_mode2(p: &mut crate::particles::Particles<2>, eps: f64) {
@@ -42,7 +33,7 @@ pub fn mode2_stiffness(model: &str, resolution: f64, eps: f64) -> Option<f64> {
     // The strain keeps the area: R from the particle count, a from the mode-2 moment.
     let radius = (n * dx * dx / std::f64::consts::PI).sqrt();
     let c = sim.particles.centroid();
-    let amplitude = mode2_moment(&sim.particles) / radius;
+    let amplitude = mode_moment(&sim.particles, 2) / radius;
     let dt = sim.step().ok()?.dt;
     let (mut num, mut den) = (0.0, 0.0);
     for (x, v) in sim.particles.pos.iter().zip(&sim.particles.vel) {

@@ -3,8 +3,8 @@
 //! time-step study, the mode-2 runs and the tests.
 
 use super::fit::{PeriodFit, fit_damped_sine, log_log_slope};
-use super::mode2::{mode2_moment, mode2_stiffness};
-use super::modes::{ReleasedDrop, released_drop, released_run};
+use super::mode2::mode2_stiffness;
+use super::modes::{ReleasedDrop, mode_moment, released_drop, released_run};
 use super::report::{fmt_or, pct};
 use super::theory::{damped_period, mode_damped_period, oscillation_gamma, oscillation_omega};
 use super::timestep::{TIMESTEP_SIGMA, TIMESTEP_U0, capillary_time};
@@ -246,7 +246,7 @@ pub fn run_oscillation(spec: &OscillationSpec, dir: &Path) -> std::io::Result<Os
         let nq = nq.max(1) as f64;
         tr.time.push(sim.time);
         tr.quadrant.push((qx / nq, qy / nq));
-        tr.deformation.push(mode2_moment(p) / r2);
+        tr.deformation.push(mode_moment(p, 2) / r2);
         tr.kinetic_energy.push(p.kinetic_energy());
         tr.steps = sim.step_count;
     });
