@@ -7,7 +7,7 @@ use crate::Vector;
 use crate::interface::{
     EvalAt, LocalParams, Placement, ReconstructionParams, SmoothingRule, SolverKind,
 };
-use crate::kernel::{AnyKernel, KernelKind};
+use crate::kernel::{AnyKernel, Kernel, KernelKind};
 use crate::layout::Shape;
 use crate::neighbors::Domain;
 use crate::particles::Particles;
@@ -18,6 +18,7 @@ use crate::solver::{Simulation, SolverParams, TimeStepping};
 use crate::sph::ViscousForm;
 use crate::surface_tension::{Chi, MorrisCsf, NoSurfaceTension, RbfCsf, SurfaceTension};
 use crate::viscosity::ViscositySolver;
+use crate::walls::{Slip, Wall, WallShape, Walls};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -53,6 +54,265 @@ pub struct CaseFile {
     pub numerics: NumericsSpec,
     #[serde(default)]
     pub output: OutputSpec,
+    /// Solid walls (`[[walls]]`), none by default.
+    #[serde(default)]
+    pub walls: Vec<WallSpec>,
+}
+
+/// One `[[walls]]` entry: a solid and its wall condition.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum WallSpec {
+    /// The half-space behind a plane (a line in 2D) through `point`; `normal` points into the
+    /// fluid; filled within `[min, max]` (default: the periodic box).
+    Plane {
+        point: Vec<f64>,
+        normal: Vec<f64>,
+        min: Option<Vec<f64>>,
+        max: Option<Vec<f64>>,
+        #[serde(default)]
+        slip: Slip,
+        contact_angle: Option<f64>,
+    },
+    /// A tank: the fluid inside the box, the solid around it.
+    BoxInside {
+        min: Vec<f64>,
+        max: Vec<f64>,
+        #[serde(default)]
+        slip: Slip,
+        contact_angle: Option<f64>,
+    },
+    /// A solid box.
+    BoxOutside {
+        min: Vec<f64>,
+        max: Vec<f64>,
+        #[serde(default)]
+        slip: Slip,
+        contact_angle: Option<f64>,
+    },
+    /// A disc (2D) or a cylinder along `axis` (3D): a solid obstacle, or with `inside = true` a
+    /// pipe holding the fluid.
+    #[serde(alias = "circle")]
+    Cylinder {
+        center: Vec<f64>,
+        radius: f64,
+        axis: Option<Vec<f64>>,
+        #[serde(default)]
+        inside: bool,
+        min: Option<Vec<f64>>,
+        max: Option<Vec<f64>>,
+        #[serde(default)]
+        slip: Slip,
+        contact_angle: Option<f64>,
+    },
+    /// A polygon (2D): a solid obstacle, or with `inside = true` a container.
+    Polygon {
+        vertices: Vec<Vec<f64>>,
+        #[serde(default)]
+        inside: bool,
+        #[serde(default)]
+        slip: Slip,
+        contact_angle: Option<f64>,
+    },
+}
+
+/// The walls of `specs` filled with boundary particles to the depth of the kernel support, or
+/// `None` without walls; `fluid` is checked to keep clear of every wall.
+fn walls_of<const D: usize>(
+    specs: &[WallSpec],
+    spacing: f64,
+    support: f64,
+    domain: &Domain<D>,
+    fluid: &[(String, Vec<Vector<D>>)],
+) -> Result<Option<Walls<D>>, CaseError> {
+    if specs.is_empty() {
+        return Ok(None);
+    }
+    let mut walls = Vec::with_capacity(specs.len());
+    let mut bounds_of = Vec::with_capacity(specs.len());
+    for (k, spec) in specs.iter().enumerate() {
+        let key = |f: &str| format!("walls[{k}].{f}");
+        let periodic_bounds = match domain {
+            Domain::Periodic { min, max } => Some((*min, *max)),
+            Domain::Free => None,
+        };
+        let given_bounds = |min: &Option<Vec<f64>>,
+                            max: &Option<Vec<f64>>|
+         -> Result<Option<(Vector<D>, Vector<D>)>, CaseError> {
+            match (min, max) {
+                (Some(lo), Some(hi)) => {
+                    let (lo, hi) = (vector::<D>(&key("min"), lo)?, vector::<D>(&key("max"), hi)?);
+                    if (0..D).any(|a| hi[a] <= lo[a]) {
+                        return err(format!(
+                            "{}: must exceed {} in every axis",
+                            key("max"),
+                            key("min")
+                        ));
+                    }
+                    Ok(Some((lo, hi)))
+                }
+                (None, None) => Ok(periodic_bounds),
+                _ => err(format!("walls[{k}]: give both min and max, or neither")),
+            }
+        };
+        let (shape, slip, angle, bounds) = match spec {
+            WallSpec::Plane {
+                point,
+                normal,
+                min,
+                max,
+                slip,
+                contact_angle,
+            } => {
+                let normal: Vector<D> = vector(&key("normal"), normal)?;
+                if normal.norm() == 0.0 {
+                    return err(format!("{}: must not be zero", key("normal")));
+                }
+                let bounds = given_bounds(min, max)?;
+                if bounds.is_none() {
+                    return err(format!(
+                        "walls[{k}]: a plane needs min and max (the region it spans) outside a periodic domain"
+                    ));
+                }
+                (
+                    WallShape::Plane {
+                        point: vector(&key("point"), point)?,
+                        normal: normal.normalize(),
+                    },
+                    *slip,
+                    *contact_angle,
+                    bounds,
+                )
+            }
+            WallSpec::BoxInside {
+                min,
+                max,
+                slip,
+                contact_angle,
+            }
+            | WallSpec::BoxOutside {
+                min,
+                max,
+                slip,
+                contact_angle,
+            } => {
+                let (lo, hi) =
+                    given_bounds(&Some(min.clone()), &Some(max.clone()))?.expect("both given");
+                let shape = if matches!(spec, WallSpec::BoxInside { .. }) {
+                    WallShape::BoxInside { min: lo, max: hi }
+                } else {
+                    WallShape::BoxOutside { min: lo, max: hi }
+                };
+                (shape, *slip, *contact_angle, periodic_bounds)
+            }
+            WallSpec::Cylinder {
+                center,
+                radius,
+                axis,
+                inside,
+                min,
+                max,
+                slip,
+                contact_angle,
+            } => {
+                let axis = match axis {
+                    Some(a) => {
+                        let a: Vector<D> = vector(&key("axis"), a)?;
+                        if a.norm() == 0.0 {
+                            return err(format!("{}: must not be zero", key("axis")));
+                        }
+                        a.normalize()
+                    }
+                    None if D == 2 => Vector::<D>::zeros(),
+                    None => {
+                        return err(format!("{}: a cylinder in 3D needs its axis", key("axis")));
+                    }
+                };
+                let bounds = given_bounds(min, max)?;
+                (
+                    WallShape::Cylinder {
+                        center: vector(&key("center"), center)?,
+                        radius: positive(&key("radius"), *radius)?,
+                        axis,
+                        inside: *inside,
+                    },
+                    *slip,
+                    *contact_angle,
+                    bounds,
+                )
+            }
+            WallSpec::Polygon {
+                vertices,
+                inside,
+                slip,
+                contact_angle,
+            } => {
+                if D != 2 {
+                    return err(format!("walls[{k}]: a polygon is for dimension = 2"));
+                }
+                let vertices = vertices
+                    .iter()
+                    .enumerate()
+                    .map(|(v, x)| vector::<D>(&key(&format!("vertices[{v}]")), x))
+                    .collect::<Result<Vec<_>, _>>()?;
+                (
+                    WallShape::Polygon {
+                        vertices,
+                        inside: *inside,
+                    },
+                    *slip,
+                    *contact_angle,
+                    periodic_bounds,
+                )
+            }
+        };
+        shape
+            .check()
+            .map_err(|e| CaseError(format!("walls[{k}]: {e}")))?;
+        let angle = match angle {
+            Some(a) if a.is_finite() && a > 0.0 && a < 180.0 => a,
+            Some(a) => {
+                return err(format!(
+                    "{} = {a}: must be in (0, 180) degrees",
+                    key("contact_angle")
+                ));
+            }
+            None => 90.0,
+        };
+        if let WallShape::BoxOutside { min, max } = &shape {
+            let thinnest = (0..D)
+                .map(|a| max[a] - min[a])
+                .fold(f64::INFINITY, f64::min);
+            if thinnest < support {
+                return err(format!(
+                    "walls[{k}] is {thinnest:.3e} thick; a solid needs at least the kernel support {support:.3e}, or fluid on its two sides would see each other"
+                ));
+            }
+        }
+        walls.push(Wall {
+            shape,
+            slip,
+            contact_angle: angle.to_radians(),
+        });
+        bounds_of.push(bounds);
+    }
+    let layers = (support / spacing - 1e-9).ceil().max(1.0);
+    let all =
+        Walls::new(walls.clone(), &bounds_of, spacing, layers * spacing).map_err(CaseError)?;
+    for (name, points) in fluid {
+        for (k, wall) in walls.iter().enumerate() {
+            let close = points
+                .iter()
+                .filter(|x| wall.shape.signed_distance(x) < 0.25 * spacing)
+                .count();
+            if close > 0 {
+                return err(format!(
+                    "{name} overlaps walls[{k}]: {close} particles lie inside it or within a quarter spacing of it"
+                ));
+            }
+        }
+    }
+    Ok(Some(all))
 }
 
 /// `[fluid]`.
@@ -428,6 +688,8 @@ pub struct Case<const D: usize> {
     pub output_every: f64,
     pub vtk: bool,
     pub fields: Vec<String>,
+    /// Solid walls and their boundary particles.
+    pub walls: Option<Walls<D>>,
 }
 
 /// Reads and parses a case file; the dimension is read from it.
@@ -778,6 +1040,17 @@ impl CaseFile {
             }
             Some(PlacementSpec::Grid) => reconstruction.placement = Placement::Grid { refine: 10 },
         }
+        let support = AnyKernel::new(n.kernel, h_ratio * spacing, D).support();
+        let fluid: Vec<(String, Vec<Vector<D>>)> =
+            std::iter::once(("particles.shape".to_string(), &shape))
+                .chain(
+                    also.iter()
+                        .enumerate()
+                        .map(|(j, s)| (format!("particles.also[{j}]"), s)),
+                )
+                .map(|(name, s)| (name, s.lattice(spacing)))
+                .collect();
+        let walls = walls_of::<D>(&self.walls, spacing, support, &domain, &fluid)?;
         if self.surface_tension.model != ModelSpec::None && sigma == 0.0 {
             return err(
                 "fluid.surface_tension = 0 with a surface-tension model: give sigma > 0 or model = \"none\"",
@@ -818,6 +1091,7 @@ impl CaseFile {
             output_every,
             vtk: o.vtk,
             fields,
+            walls,
         })
     }
 }
@@ -905,6 +1179,7 @@ impl<const D: usize> Case<D> {
             f64::INFINITY
         });
         let kernel = AnyKernel::new(self.kernel, self.h(), D);
+        let hydrostatic_origin = highest(&particles.pos, &self.gravity);
         let mut sim = Simulation {
             particles,
             kernel,
@@ -925,8 +1200,10 @@ impl<const D: usize> Case<D> {
                 max_speed,
                 sort_every: self.sort_every,
                 surface_pressure: self.surface_pressure,
+                hydrostatic_origin,
             },
             surface_tension: self.surface_tension_model(),
+            walls: self.walls.clone(),
             time: 0.0,
             step_count: 0,
             workspace: Default::default(),
@@ -934,6 +1211,18 @@ impl<const D: usize> Case<D> {
         sim.update_density();
         sim
     }
+}
+
+/// The point of `positions` highest against `gravity` (the first of them without gravity).
+fn highest<const D: usize>(positions: &[Vector<D>], gravity: &Vector<D>) -> Vector<D> {
+    positions
+        .iter()
+        .copied()
+        .fold(None, |best: Option<Vector<D>>, x| match best {
+            Some(b) if gravity.dot(&b) <= gravity.dot(&x) => Some(b),
+            _ => Some(x),
+        })
+        .unwrap_or_else(Vector::<D>::zeros)
 }
 
 #[cfg(test)]

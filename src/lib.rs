@@ -32,6 +32,7 @@ pub mod surface_tension;
 pub mod validate;
 pub mod viscosity;
 pub mod voids;
+pub mod walls;
 
 pub use interface::{ReconstructionParams, reconstruct};
 pub use run::{RunOptions, run_case_text};

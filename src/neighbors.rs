@@ -284,6 +284,16 @@ impl<const D: usize> Default for Pair<D> {
 }
 
 impl<const D: usize> Pair<D> {
+    /// The pair with neighbour `j` at separation `rij = x_i - x_j` and `W'(r) / r`.
+    #[inline]
+    pub(crate) fn new(rij: Vector<D>, dw_over_r: f64, j: usize) -> Self {
+        Self {
+            rij: rij.cast::<f32>(),
+            dw_over_r: dw_over_r as f32,
+            j: j as u32,
+        }
+    }
+
     /// Index of the neighbour.
     #[inline]
     pub fn j(&self) -> usize {

@@ -2,6 +2,7 @@
 
 use crate::Vector;
 use crate::particles::Particles;
+use crate::walls::Walls;
 use std::fmt::Write as _;
 use std::fs;
 use std::io::{self, Write};
@@ -9,12 +10,21 @@ use std::path::{Path, PathBuf};
 
 /// Writes one frame of particles as a VTK unstructured grid of vertices (ASCII, so that it is
 /// readable and diffable; ParaView reads it directly). Only the listed `fields` are written.
+///
+/// With `walls`, their boundary particles follow the fluid's, and a field `wall` (1 on a boundary
+/// particle, 0 on the fluid) tells them apart; a boundary particle shows its pressure, zero
+/// velocity, the reference density and, as `id`, numbers after the fluid's.
 pub fn write_vtu<const D: usize>(
     path: &Path,
     p: &Particles<D>,
     fields: &[String],
+    walls: Option<&Walls<D>>,
 ) -> io::Result<()> {
-    let n = p.len();
+    let n_fluid = p.len();
+    let n_wall = walls.map_or(0, |w| w.len());
+    let n = n_fluid + n_wall;
+    let zero = Vector::<D>::zeros();
+    let wall_pressure: &[f64] = walls.map_or(&[], |w| &w.pressure);
     let mut s = String::with_capacity(n * 200);
     let has = |f: &str| fields.iter().any(|x| x == f);
     s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
@@ -22,16 +32,17 @@ pub fn write_vtu<const D: usize>(
     s.push_str(
         "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
     );
-    for x in &p.pos {
+    for x in p.pos.iter().chain(walls.map_or(&[][..], |w| &w.pos)) {
         push_vec3(&mut s, x);
     }
     s.push_str("</DataArray>\n</Points>\n<PointData>\n");
+    // A fluid field followed by the boundary particles' zeros.
     let vector = |s: &mut String, name: &str, v: &[Vector<D>]| {
         let _ = writeln!(
             s,
             "<DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"3\" format=\"ascii\">"
         );
-        for x in v {
+        for x in v.iter().chain(std::iter::repeat_n(&zero, n_wall)) {
             push_vec3(s, x);
         }
         s.push_str("</DataArray>\n");
@@ -47,40 +58,40 @@ pub fn write_vtu<const D: usize>(
         }
         s.push_str("</DataArray>\n");
     };
+    let floats = |fluid: &[f64], wall: &mut dyn Iterator<Item = f64>| -> Vec<String> {
+        fluid
+            .iter()
+            .copied()
+            .chain(wall)
+            .map(|v| format!("{v:e}"))
+            .collect()
+    };
     if has("velocity") {
         vector(&mut s, "velocity", &p.vel);
     }
     if has("pressure") {
-        scalar(
-            &mut s,
-            "pressure",
-            "Float64",
-            &mut p.pressure.iter().map(|v| format!("{v:e}")),
-        );
+        let v = floats(&p.pressure, &mut wall_pressure.iter().copied());
+        scalar(&mut s, "pressure", "Float64", &mut v.into_iter());
     }
     if has("density") {
-        scalar(
-            &mut s,
-            "density",
-            "Float64",
-            &mut p.density.iter().map(|v| format!("{v:e}")),
-        );
+        let v = floats(&p.density, &mut std::iter::repeat_n(p.rho0, n_wall));
+        scalar(&mut s, "density", "Float64", &mut v.into_iter());
     }
     if has("free_surface") {
         scalar(
             &mut s,
             "free_surface",
             "UInt8",
-            &mut p.free_surface.iter().map(|&b| (b as u8).to_string()),
+            &mut p
+                .free_surface
+                .iter()
+                .map(|&b| (b as u8).to_string())
+                .chain(std::iter::repeat_n("0".to_string(), n_wall)),
         );
     }
     if has("curvature") {
-        scalar(
-            &mut s,
-            "curvature",
-            "Float64",
-            &mut p.curvature.iter().map(|v| format!("{v:e}")),
-        );
+        let v = floats(&p.curvature, &mut std::iter::repeat_n(0.0, n_wall));
+        scalar(&mut s, "curvature", "Float64", &mut v.into_iter());
     }
     if has("normal") {
         vector(&mut s, "normal", &p.normal);
@@ -93,7 +104,20 @@ pub fn write_vtu<const D: usize>(
             &mut s,
             "id",
             "UInt32",
-            &mut p.id.iter().map(|v| v.to_string()),
+            &mut p
+                .id
+                .iter()
+                .map(|v| v.to_string())
+                .chain((n_fluid..n).map(|v| v.to_string())),
+        );
+    }
+    if n_wall > 0 {
+        scalar(
+            &mut s,
+            "wall",
+            "UInt8",
+            &mut std::iter::repeat_n("0".to_string(), n_fluid)
+                .chain(std::iter::repeat_n("1".to_string(), n_wall)),
         );
     }
     s.push_str("</PointData>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
@@ -155,9 +179,10 @@ impl FrameSeries {
         t: f64,
         p: &Particles<D>,
         fields: &[String],
+        walls: Option<&Walls<D>>,
     ) -> io::Result<()> {
         let file = format!("{}_{:05}.vtu", self.name, self.frames.len());
-        write_vtu(&self.dir.join(&file), p, fields)?;
+        write_vtu(&self.dir.join(&file), p, fields, walls)?;
         self.frames.push((t, file));
         let mut s = String::from(
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n",

@@ -10,6 +10,7 @@ use crate::Vector;
 use crate::multigrid::{Csr, Multigrid, dot, remove_mean};
 use crate::neighbors::NeighborList;
 use crate::sph::laplacian_weight;
+use crate::walls::WallPairs;
 use rayon::prelude::*;
 
 /// Free-surface flags from the position divergence: `div r < threshold`.
@@ -49,18 +50,23 @@ pub fn default_surface_threshold(dim: usize) -> f64 {
 ///
 /// Writes `p_s` into `out` and returns `true`; with no jump anywhere, zeros and `false`.
 pub fn surface_pressure(jump: &[f64], out: &mut Vec<f64>) -> bool {
+    let Some(mean) = surface_pressure_mean(jump) else {
+        reset(out, jump.len(), 0.0);
+        return false;
+    };
+    out.clear();
+    out.extend(jump.iter().map(|&j| if j != 0.0 { 0.5 * j } else { mean }));
+    true
+}
+
+/// The surface pressure [`surface_pressure`] gives the particles outside the band: half the
+/// band's mean jump; `None` without a jump.
+pub fn surface_pressure_mean(jump: &[f64]) -> Option<f64> {
     let (sum, n) = jump
         .iter()
         .filter(|&&j| j != 0.0)
         .fold((0.0, 0usize), |(s, n), j| (s + j, n + 1));
-    if n == 0 {
-        reset(out, jump.len(), 0.0);
-        return false;
-    }
-    let mean = 0.5 * sum / n as f64;
-    out.clear();
-    out.extend(jump.iter().map(|&j| if j != 0.0 { 0.5 * j } else { mean }));
-    true
+    (n > 0).then(|| 0.5 * sum / n as f64)
 }
 
 /// Rows per parallel block of the assembly and of the solver's vector operations: large enough
@@ -108,17 +114,69 @@ impl PoissonMatrix {
         rho: f64,
         eps2: f64,
     ) {
+        self.assemble_with_walls(nl, None, free_surface, mass, rho, eps2);
+    }
+
+    /// [`PoissonMatrix::assemble_into`] with solid walls: one more unknown for each boundary
+    /// particle coupled to a fluid neighbour (particle index `n + w` for boundary particle `w`, `n` the
+    /// fluid's count), whose row `sum_f w_wf (p_w - p_f)` extrapolates the fluid's pressure to it
+    /// (its right-hand side is [`crate::walls::sums::pressure_rows`]). The fluid rows gain the
+    /// boundary particles as neighbours with the same weights, so `A` stays symmetric; two
+    /// boundary particles are never coupled, so the walls' pressure is the fluid's, extrapolated,
+    /// not a field of its own.
+    pub fn assemble_with_walls<const D: usize>(
+        &mut self,
+        nl: &NeighborList<D>,
+        walls: Option<&WallPairs<D>>,
+        free_surface: &[bool],
+        mass: f64,
+        rho: f64,
+        eps2: f64,
+    ) {
         let n = nl.len();
+        let n_walls = walls.map_or(0, |w| w.n_walls());
         self.unknown_of.clear();
-        self.unknown_of.resize(n, None);
+        self.unknown_of.resize(n + n_walls, None);
         self.particle_of.clear();
-        for (i, (unknown, &fs)) in self.unknown_of.iter_mut().zip(free_surface).enumerate() {
+        for (i, (unknown, &fs)) in self.unknown_of[..n]
+            .iter_mut()
+            .zip(free_surface)
+            .enumerate()
+        {
             if !fs {
                 *unknown = Some(self.particle_of.len() as u32);
                 self.particle_of.push(i as u32);
             }
         }
+        let fluid_rows = self.particle_of.len();
+        if let Some(wp) = walls {
+            for w in 0..n_walls {
+                // A pair at the edge of the support has `W' = 0` in single precision: a row
+                // of only such pairs would be empty.
+                if wp.fluid_of(w).iter().any(|p| p.dw_over_r() < 0.0) {
+                    self.unknown_of[n + w] = Some(self.particle_of.len() as u32);
+                    self.particle_of.push((n + w) as u32);
+                }
+            }
+        }
         let (unknown_of, particle_of) = (&self.unknown_of, &self.particle_of);
+        let wall_pairs = |i: usize| -> &[crate::neighbors::Pair<D>] {
+            match walls {
+                Some(wp) if i < n => wp.of(i),
+                Some(wp) => wp.fluid_of(i - n),
+                None => &[],
+            }
+        };
+        // A fluid row's neighbours: its fluid neighbours, then its boundary particles (columns
+        // `n + w`); a boundary particle's row: its fluid neighbours.
+        let row_pairs = |i: usize| {
+            let fluid: &[crate::neighbors::Pair<D>] = if i < n { nl.of(i) } else { &[] };
+            let offset = if i < n { n } else { 0 };
+            fluid
+                .iter()
+                .map(|p| (p, p.j()))
+                .chain(wall_pairs(i).iter().map(move |p| (p, p.j() + offset)))
+        };
         let rows = particle_of.len();
         let a = &mut self.a;
         a.row_ptr.clear();
@@ -130,10 +188,8 @@ impl PoissonMatrix {
             .zip(particle_of.par_chunks(ROW_BLOCK))
             .for_each(|(lens, block)| {
                 for (len, &i) in lens.iter_mut().zip(block) {
-                    *len = nl
-                        .of(i as usize)
-                        .iter()
-                        .filter(|p| unknown_of[p.j()].is_some())
+                    *len = row_pairs(i as usize)
+                        .filter(|&(_, j)| unknown_of[j].is_some())
                         .count();
                 }
             });
@@ -161,10 +217,10 @@ impl PoissonMatrix {
                 let mut k = 0;
                 for (d, &i) in diags.iter_mut().zip(block) {
                     let mut diag = 0.0;
-                    for p in nl.of(i as usize) {
+                    for (p, j) in row_pairs(i as usize) {
                         let w = laplacian_weight(p, mass, rho, eps2);
                         diag += w;
-                        if let Some(u) = unknown_of[p.j()] {
+                        if let Some(u) = unknown_of[j] {
                             col[k] = u;
                             val[k] = -w;
                             k += 1;
@@ -173,7 +229,45 @@ impl PoissonMatrix {
                     *d = diag;
                 }
             });
-        self.singular = rows == n && n > 0;
+        self.singular = fluid_rows == n && n > 0;
+    }
+
+    /// Adds to `rhs` (one entry per unknown) the coupling of each unknown to the known values
+    /// `values` of its free-surface neighbours, `sum_j w_ij values_j` over the eliminated `j`:
+    /// the right-hand side of a solve whose free-surface values are not zero.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_dirichlet<const D: usize>(
+        &self,
+        nl: &NeighborList<D>,
+        walls: Option<&WallPairs<D>>,
+        values: &[f64],
+        mass: f64,
+        rho: f64,
+        eps2: f64,
+        rhs: &mut [f64],
+    ) {
+        let n = nl.len();
+        let known = |p: &crate::neighbors::Pair<D>| {
+            let j = p.j();
+            if self.unknown_of[j].is_none() {
+                laplacian_weight(p, mass, rho, eps2) * values[j]
+            } else {
+                0.0
+            }
+        };
+        rhs.par_iter_mut()
+            .zip(self.particle_of.par_iter())
+            .for_each(|(b, &i)| {
+                let i = i as usize;
+                let pairs = if i < n {
+                    nl.of(i)
+                } else {
+                    walls
+                        .expect("wall unknowns come from walls")
+                        .fluid_of(i - n)
+                };
+                *b += pairs.iter().map(known).sum::<f64>();
+            });
     }
 
     /// Number of unknowns.

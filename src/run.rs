@@ -134,7 +134,7 @@ pub fn run_case_file(
 }
 
 /// The columns of `diagnostics.csv`.
-pub const DIAGNOSTICS: [&str; 11] = [
+pub const DIAGNOSTICS: [&str; 12] = [
     "step",
     "time",
     "dt",
@@ -146,6 +146,7 @@ pub const DIAGNOSTICS: [&str; 11] = [
     "free_surface_particles",
     "max_surface_accel",
     "viscous_iterations",
+    "in_walls",
 ];
 
 /// Radius of the disc (ball) with the particles' total volume.
@@ -187,7 +188,7 @@ pub fn run_simulation<const D: usize>(
     let mut next_frame = 0.0;
     let frame = |sim: &mut Simulation<D>, series: &mut FrameSeries| -> std::io::Result<()> {
         sim.update_density();
-        series.write(sim.time, &sim.particles, &case.fields)
+        series.write(sim.time, &sim.particles, &case.fields, sim.walls.as_ref())
     };
     if write_frames {
         frame(sim, &mut series)?;
@@ -224,6 +225,7 @@ pub fn run_simulation<const D: usize>(
             info.n_free_surface.into(),
             max_st.into(),
             info.viscous.iterations.into(),
+            info.in_walls.into(),
         ])?;
         observe(sim, &info);
         if write_frames && sim.time >= next_frame - eps {

@@ -69,6 +69,9 @@ impl Default for ShiftingParams {
 /// the floor +1.5 / +1.7 / +2.6 / +1.6 / +1.1%), the R/dx = 10 period 0.8% (1.4%), and the
 /// Taylor-Green decay rate at A = 2 is 5.5% high (33%): its saddle points are stagnation points.
 ///
+/// `wall_gradient` (empty without walls) is the walls' part of the gradient
+/// ([`crate::walls::sums::shifting_gradient`]).
+///
 /// `outer_surface` flags the free-surface particles that face the void around the fluid (see
 /// [`crate::voids::outer_surface`]); they are not shifted. Within their kernel support `grad C`
 /// is dominated by the kernel's truncation rather than by disorder: it points at the void, and
@@ -106,6 +109,7 @@ pub fn shift_vectors<const D: usize>(
     spacing: f64,
     dt: f64,
     params: &ShiftingParams,
+    wall_gradient: &[Vector<D>],
     out: &mut Vec<Vector<D>>,
 ) {
     let w_dx = kernel.w(spacing);
@@ -123,6 +127,9 @@ pub fn shift_vectors<const D: usize>(
                 let ratio = kernel.w(p.r()) / w_dx;
                 g += p.grad_w() * (1.0 + 0.2 * ratio * ratio * ratio * ratio);
                 near_surface |= outer_surface[p.j()];
+            }
+            if let Some(w) = wall_gradient.get(i) {
+                g += w;
             }
             let speed = vel[i].norm().max(floor);
             let mut dr = g * (-params.coefficient * h * speed * dt * volume);

@@ -6,16 +6,17 @@ use crate::neighbors::{CellGrid, Domain, NeighborList};
 use crate::particles::Particles;
 use crate::projection::{
     CgBuffers, MultigridCache, PoissonMatrix, Preconditioner, SolveInfo, detect_free_surface,
-    solve, surface_pressure,
+    solve, surface_pressure, surface_pressure_mean,
 };
 use crate::shifting::{ShiftingParams, shift_vectors};
-use crate::sph;
+use crate::sph::{self, GradientForm};
 use crate::surface_tension::{SurfaceForce, SurfaceTension};
 use crate::viscosity::{
     MAX_ITERATIONS, TOLERANCE, ViscositySolver, ViscousBuffers, ViscousOperator,
     solve_backward_euler,
 };
 use crate::voids::outer_surface;
+use crate::walls::{WallPairs, Walls, sums as wall_sums};
 use std::f64::consts::PI;
 
 /// Coefficients of the time-step limits, or a fixed step.
@@ -68,6 +69,10 @@ pub struct SolverParams<const D: usize> {
     /// Split the pressure into the surface pressure of the surface-tension force and a part
     /// that is zero on the free surface (see [`surface_pressure`]); without it, `p = 0` there.
     pub surface_pressure: bool,
+    /// The reference point of the hydrostatic pressure `rho g . (x - x0)` (see
+    /// [`Simulation::hydrostatic`]): the fluid's highest particle at the start, so that `p' = 0`
+    /// on a level surface at rest.
+    pub hydrostatic_origin: Vector<D>,
 }
 
 /// What one step did.
@@ -81,6 +86,8 @@ pub struct StepInfo {
     pub viscous: SolveInfo,
     /// Particles held at `p = 0`.
     pub n_free_surface: usize,
+    /// Fluid particles inside a wall's solid after the step (particles that crossed a wall).
+    pub in_walls: usize,
 }
 
 /// Why a run stopped early.
@@ -116,6 +123,8 @@ pub struct Simulation<const D: usize> {
     pub params: SolverParams<D>,
     /// The surface-tension model.
     pub surface_tension: Box<dyn SurfaceTension<D>>,
+    /// Solid walls, if the case has any.
+    pub walls: Option<Walls<D>>,
     /// Simulated time.
     pub time: f64,
     /// Steps taken.
@@ -137,6 +146,10 @@ pub struct Workspace<const D: usize> {
     pub multigrid: MultigridCache,
     /// The pressure matrix's buffers.
     matrix: PoissonMatrix,
+    /// The fluid–wall pairs at `r^n`, at `r*` and at the shifted positions.
+    wall_pairs: WallPairs<D>,
+    wall_pairs_star: WallPairs<D>,
+    wall_pairs_shift: WallPairs<D>,
     buffers: StepBuffers<D>,
 }
 
@@ -169,6 +182,24 @@ struct StepBuffers<const D: usize> {
     cg: CgBuffers,
     shift: Vec<Vector<D>>,
     grad_v: Vec<crate::Matrix<D>>,
+    /// The walls' part of the viscous operator per fluid particle (block and source).
+    wall_visc_diag: Vec<crate::Matrix<D>>,
+    wall_visc_source: Vec<Vector<D>>,
+    /// `v*` (or `v**`) extended into the walls, for the divergence.
+    wall_v_star: Vec<Vector<D>>,
+    /// Per boundary particle: the known part of the pressure, the pressure rows' right-hand
+    /// side, the new pressure.
+    wall_known: Vec<f64>,
+    wall_rhs: Vec<f64>,
+    wall_pressure: Vec<f64>,
+    /// The fluid at `r*` followed by the boundary particles, for the multigrid's aggregation.
+    all_positions: Vec<Vector<D>>,
+    wall_shift_gradient: Vec<Vector<D>>,
+    /// The solved pressure's values on the free surface (empty: zero).
+    dirichlet: Vec<f64>,
+    /// With the hydrostatic pressure: `v**` and the surface pressure of the split.
+    v_split: Vec<Vector<D>>,
+    p_split: Vec<f64>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -205,6 +236,22 @@ impl<const D: usize> Simulation<D> {
         dt
     }
 
+    /// The reference point `x0` of the hydrostatic pressure `p_h = rho g . (x - x0)`, when gravity
+    /// acts on a fluid with a free surface.
+    ///
+    /// There the pressure is solved as `p = p_h + p'`: gravity is balanced by the exact gradient
+    /// of `p_h` rather than by the SPH gradient of the solved pressure, and the solve finds `p'`,
+    /// with `p' = -p_h` on the free surface (`p = 0`) and the wall's Neumann condition on `v*`
+    /// without gravity. A column at rest then has `p' = 0` to rounding. Solved whole, the SPH
+    /// gradient of the hydrostatic pressure is not `rho g` where the free surface cuts the
+    /// kernel (the symmetric gradient's push `2 p grad C` of [`surface_pressure`]): a column
+    /// 0.4 m deep (dx = 0.01 m) then has a pressure gradient 6% above `rho g` after one step,
+    /// rises at 5e-3 m/s, and its top rows reach 0.1-0.3 m/s within 400 steps at any step.
+    pub fn hydrostatic(&self) -> Option<Vector<D>> {
+        (self.params.gravity.norm() > 0.0 && self.params.free_surface_threshold.is_some())
+            .then_some(self.params.hydrostatic_origin)
+    }
+
     /// The capillary time-step limit with coefficient 1, `sqrt(rho h^3 / (2 pi sigma))`.
     pub fn capillary_time(&self) -> f64 {
         let h = self.kernel.h();
@@ -224,10 +271,23 @@ impl<const D: usize> Simulation<D> {
 
         let n = self.particles.len();
         let mut buf = std::mem::take(&mut self.workspace.buffers);
+        let hydrostatic = self.hydrostatic();
+        let gravity = self.params.gravity;
+        let p_h = |x: &Vector<D>| hydrostatic.map_or(0.0, |x0| rho * gravity.dot(&(x - x0)));
+        // The body force the predictor applies: none where the hydrostatic pressure carries it.
+        let body = if hydrostatic.is_some() {
+            Vector::<D>::zeros()
+        } else {
+            gravity
+        };
 
         // Forces at r^n.
         let mut nl = std::mem::take(&mut self.workspace.nl);
         nl.rebuild(&self.particles.pos, &self.kernel, &self.domain);
+        let mut wp = std::mem::take(&mut self.workspace.wall_pairs);
+        if let Some(walls) = self.walls.as_mut() {
+            wp.rebuild(&self.particles.pos, walls, &self.kernel, &self.domain);
+        }
         self.surface_tension
             .compute(&self.particles, &nl, &mut buf.force)
             .map_err(|message| SimError::SurfaceTension {
@@ -235,6 +295,31 @@ impl<const D: usize> Simulation<D> {
                 step: self.step_count,
                 time: self.time,
             })?;
+        let op = ViscousOperator::new(
+            self.params.viscous_form,
+            self.params.viscosity,
+            mass,
+            rho,
+            eps2,
+            D,
+        );
+        let implicit = self.params.viscosity_solver == ViscositySolver::Implicit
+            && self.params.viscosity > 0.0;
+        buf.wall_visc_diag.clear();
+        buf.wall_visc_source.clear();
+        if let Some(walls) = self.walls.as_mut()
+            && self.params.viscosity > 0.0
+        {
+            wall_sums::viscous_terms(
+                &wp,
+                walls,
+                &op,
+                &self.particles.pos,
+                self.params.spacing,
+                &mut buf.wall_visc_diag,
+                &mut buf.wall_visc_source,
+            );
+        }
         sph::viscous_acceleration(
             &nl,
             &self.particles.vel,
@@ -245,16 +330,22 @@ impl<const D: usize> Simulation<D> {
             eps2,
             &mut buf.visc,
         );
+        if !implicit && !buf.wall_visc_diag.is_empty() {
+            wall_sums::add_viscous(
+                &self.particles.vel,
+                &buf.wall_visc_diag,
+                &buf.wall_visc_source,
+                &mut buf.visc,
+            );
+        }
 
         // Predictor: v* = v + dt (nu lap v + a_st + g), the viscous term explicit or implicit
         // (backward Euler, `crate::viscosity`); r* = r + dt v*.
         buf.v_star.clear();
-        buf.v_star.extend((0..n).map(|i| {
-            self.particles.vel[i] + (buf.visc[i] + buf.force.accel[i] + self.params.gravity) * dt
-        }));
-        let viscous = if self.params.viscosity_solver == ViscositySolver::Implicit
-            && self.params.viscosity > 0.0
-        {
+        buf.v_star.extend(
+            (0..n).map(|i| self.particles.vel[i] + (buf.visc[i] + buf.force.accel[i] + body) * dt),
+        );
+        let viscous = if implicit {
             // Incremental pressure correction (Goda 1979): the gradient of an estimate of the
             // new pressure, the last one carried forward at its last rate, is taken out of the
             // right-hand side and added back after the solve, so that the implicit operator acts
@@ -267,29 +358,45 @@ impl<const D: usize> Simulation<D> {
                     .pressure
                     .iter()
                     .zip(&self.particles.pressure_rate)
-                    .map(|(p, r)| p + dt * r),
+                    .zip(&self.particles.pos)
+                    .map(|((p, r), x)| p + dt * r - p_h(x)),
             );
             sph::pressure_gradient(&nl, &buf.p_old, mass, rho, &mut buf.grad_p_old);
+            if let Some(walls) = &self.walls {
+                buf.wall_known.clear();
+                buf.wall_known.extend(
+                    walls
+                        .pressure
+                        .iter()
+                        .zip(&walls.pos)
+                        .map(|(p, x)| p - p_h(x)),
+                );
+                wall_sums::add_pressure_gradient(
+                    GradientForm::Symmetric,
+                    &wp,
+                    &buf.p_old,
+                    &buf.wall_known,
+                    mass,
+                    rho,
+                    &mut buf.grad_p_old,
+                );
+            }
             buf.visc_rhs.clear();
             buf.visc_rhs.extend((0..n).map(|i| {
-                self.particles.vel[i]
-                    + (buf.force.accel[i] + self.params.gravity - buf.grad_p_old[i]) * dt
+                self.particles.vel[i] + (buf.force.accel[i] + body - buf.grad_p_old[i]) * dt
             }));
+            // The walls' known part of `L v`, `-s_i`, moves to the right-hand side.
+            for (b, s) in buf.visc_rhs.iter_mut().zip(&buf.wall_visc_source) {
+                *b -= s * dt;
+            }
             for (v, g) in buf.v_star.iter_mut().zip(&buf.grad_p_old) {
                 *v -= g * dt;
             }
-            let op = ViscousOperator::new(
-                self.params.viscous_form,
-                self.params.viscosity,
-                mass,
-                rho,
-                eps2,
-                D,
-            );
             // Warm start: the explicit predictor's v*.
             let info = solve_backward_euler(
                 &nl,
                 &op,
+                &buf.wall_visc_diag,
                 dt,
                 &buf.visc_rhs,
                 &mut buf.v_star,
@@ -313,9 +420,18 @@ impl<const D: usize> Simulation<D> {
         // Pressure Poisson equation at r*.
         let mut nl_star = std::mem::take(&mut self.workspace.nl_star);
         nl_star.rebuild(&buf.r_star, &self.kernel, &self.domain);
+        let mut wp_star = std::mem::take(&mut self.workspace.wall_pairs_star);
+        let n_walls = self.walls.as_ref().map_or(0, |w| w.len());
+        if let Some(walls) = self.walls.as_mut() {
+            wp_star.rebuild(&buf.r_star, walls, &self.kernel, &self.domain);
+        }
+        let walls_star = self.walls.as_ref().map(|_| &wp_star);
         let free_surface = match self.params.free_surface_threshold {
             Some(threshold) => {
                 sph::position_divergence(&nl_star, volume, &mut buf.div_r);
+                if let Some(wp) = walls_star {
+                    wall_sums::add_position_divergence(wp, volume, &mut buf.div_r);
+                }
                 detect_free_surface(&buf.div_r, threshold)
             }
             None => vec![false; n],
@@ -325,37 +441,128 @@ impl<const D: usize> Simulation<D> {
         let split = self.params.surface_pressure
             && free_surface.contains(&true)
             && surface_pressure(&buf.force.jump, &mut buf.pressure);
+        // The boundary particles' share of the known surface pressure: the fluid's mean away
+        // from the band, so that it is smooth across a wall.
+        let known_wall = if split {
+            surface_pressure_mean(&buf.force.jump).unwrap_or(0.0)
+        } else {
+            0.0
+        };
+        buf.wall_known.clear();
+        buf.wall_known.resize(n_walls, known_wall);
         if split {
             sph::pressure_gradient(&nl_star, &buf.pressure, mass, rho, &mut buf.v_tmp);
+            if let Some(wp) = walls_star {
+                wall_sums::add_pressure_gradient(
+                    GradientForm::Symmetric,
+                    wp,
+                    &buf.pressure,
+                    &buf.wall_known,
+                    mass,
+                    rho,
+                    &mut buf.v_tmp,
+                );
+            }
             for (g, v) in buf.v_tmp.iter_mut().zip(&buf.v_star) {
                 *g = v - *g * dt;
             }
+            if hydrostatic.is_some() {
+                buf.v_split.clone_from(&buf.v_tmp);
+                buf.p_split.clone_from(&buf.pressure);
+            }
             sph::divergence(&nl_star, &buf.v_tmp, volume, &mut buf.div_v);
+            if let Some(wp) = walls_star {
+                wall_sums::extended_velocity(wp, &buf.v_tmp, &self.kernel, &mut buf.wall_v_star);
+                wall_sums::add_divergence(wp, &buf.v_tmp, &buf.wall_v_star, volume, &mut buf.div_v);
+            }
         } else {
             buf.pressure.clear();
             buf.pressure.resize(n, 0.0);
             sph::divergence(&nl_star, &buf.v_star, volume, &mut buf.div_v);
+            if let Some(wp) = walls_star {
+                wall_sums::extended_velocity(wp, &buf.v_star, &self.kernel, &mut buf.wall_v_star);
+                wall_sums::add_divergence(
+                    wp,
+                    &buf.v_star,
+                    &buf.wall_v_star,
+                    volume,
+                    &mut buf.div_v,
+                );
+            }
         }
         let mut matrix = std::mem::take(&mut self.workspace.matrix);
-        matrix.assemble_into(&nl_star, &free_surface, mass, rho, eps2);
+        matrix.assemble_with_walls(&nl_star, walls_star, &free_surface, mass, rho, eps2);
+        buf.wall_rhs.clear();
+        if let (Some(wp), Some(walls)) = (walls_star, &self.walls) {
+            let known: &[f64] = if split { &buf.pressure } else { &[] };
+            wall_sums::pressure_rows(
+                wp,
+                walls,
+                &buf.v_star,
+                dt,
+                known,
+                known_wall,
+                mass,
+                rho,
+                eps2,
+                &mut buf.wall_rhs,
+            );
+        }
         buf.rhs.clear();
-        buf.rhs.extend(
-            matrix
-                .particle_of
-                .iter()
-                .map(|&i| -buf.div_v[i as usize] / dt),
-        );
+        buf.rhs.extend(matrix.particle_of.iter().map(|&i| {
+            let i = i as usize;
+            if i < n {
+                -buf.div_v[i] / dt
+            } else {
+                buf.wall_rhs[i - n]
+            }
+        }));
+        // The free surface's value of the solved part: `p' = -p_h` there, so that `p = 0`.
+        buf.dirichlet.clear();
+        if hydrostatic.is_some() {
+            buf.dirichlet.extend(
+                buf.r_star
+                    .iter()
+                    .zip(&free_surface)
+                    .map(|(x, &fs)| if fs { -p_h(x) } else { 0.0 }),
+            );
+            matrix.add_dirichlet(
+                &nl_star,
+                walls_star,
+                &buf.dirichlet,
+                mass,
+                rho,
+                eps2,
+                &mut buf.rhs,
+            );
+        }
         // The warm start is the last pressure carried forward at its last rate: 8.8 CG iterations
         // a step instead of 11.3 on the 40k-particle free drop.
         buf.p_unknown.clear();
         buf.p_unknown.extend(matrix.particle_of.iter().map(|&i| {
             let i = i as usize;
-            self.particles.pressure[i] + dt * self.particles.pressure_rate[i] - buf.pressure[i]
+            if i < n {
+                self.particles.pressure[i] + dt * self.particles.pressure_rate[i]
+                    - p_h(&buf.r_star[i])
+                    - buf.pressure[i]
+            } else {
+                let walls = self.walls.as_ref().expect("wall unknowns come from walls");
+                walls.pressure[i - n] - p_h(&walls.pos[i - n]) - known_wall
+            }
         }));
+        let positions: &[Vector<D>] = match &self.walls {
+            Some(walls) => {
+                buf.all_positions.clear();
+                buf.all_positions.extend_from_slice(&buf.r_star);
+                buf.all_positions.extend_from_slice(&walls.pos);
+                &buf.all_positions
+            }
+            None => &buf.r_star,
+        };
         let poisson = solve(
             &matrix,
             self.params.preconditioner,
-            &buf.r_star,
+            positions,
             self.params.spacing,
             &buf.rhs,
             &mut buf.p_unknown,
@@ -371,19 +578,93 @@ impl<const D: usize> Simulation<D> {
             let p_min = buf.p_unknown.iter().cloned().fold(f64::INFINITY, f64::min);
             buf.p_unknown.iter_mut().for_each(|p| *p -= p_min);
         }
+        // A boundary particle without fluid neighbours has no row; its pressure acts on nothing.
+        buf.wall_pressure.clear();
+        buf.wall_pressure.resize(n_walls, 0.0);
         for (k, &i) in matrix.particle_of.iter().enumerate() {
-            buf.pressure[i as usize] += buf.p_unknown[k];
+            let i = i as usize;
+            if i < n {
+                buf.pressure[i] += buf.p_unknown[k];
+            } else {
+                buf.wall_pressure[i - n] = known_wall + buf.p_unknown[k];
+            }
+        }
+        for (p, d) in buf.pressure.iter_mut().zip(&buf.dirichlet) {
+            *p += d;
         }
 
         // Corrector: v = v* - dt grad p / rho, r = r^n + dt (v^n + v) / 2 (`vel[i]` still holds
         // v^n until its own update).
-        sph::pressure_gradient(&nl_star, &buf.pressure, mass, rho, &mut buf.v_tmp);
+        if hydrostatic.is_some() {
+            // The solved part `q` in the difference form, added to `v*` or, with the surface
+            // pressure, to `v** = v* - dt grad p_s / rho` (see `Simulation::hydrostatic`).
+            let base = if split { &buf.v_split } else { &buf.v_star };
+            buf.p_unknown.clear();
+            buf.p_unknown.extend(
+                buf.pressure
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| if split { p - buf.p_split[i] } else { *p }),
+            );
+            buf.wall_known.clear();
+            buf.wall_known
+                .extend(buf.wall_pressure.iter().map(|p| p - known_wall));
+            sph::pressure_gradient_in(
+                GradientForm::Difference,
+                &nl_star,
+                &buf.p_unknown,
+                mass,
+                rho,
+                &mut buf.v_tmp,
+            );
+            if let Some(wp) = walls_star {
+                wall_sums::add_pressure_gradient(
+                    GradientForm::Difference,
+                    wp,
+                    &buf.p_unknown,
+                    &buf.wall_known,
+                    mass,
+                    rho,
+                    &mut buf.v_tmp,
+                );
+            }
+            // As a gradient of v*: `v = v* - dt g_eff`.
+            for ((g, b), v) in buf.v_tmp.iter_mut().zip(base).zip(&buf.v_star) {
+                *g += (v - b) / dt;
+            }
+        } else {
+            sph::pressure_gradient(&nl_star, &buf.pressure, mass, rho, &mut buf.v_tmp);
+            if let Some(wp) = walls_star {
+                wall_sums::add_pressure_gradient(
+                    GradientForm::Symmetric,
+                    wp,
+                    &buf.pressure,
+                    &buf.wall_pressure,
+                    mass,
+                    rho,
+                    &mut buf.v_tmp,
+                );
+            }
+        }
         for i in 0..n {
             let v_new = buf.v_star[i] - buf.v_tmp[i] * dt;
             self.particles.pos[i] = self.domain.wrap_position(
                 self.particles.pos[i] + (self.particles.vel[i] + v_new) * (0.5 * dt),
             );
             self.particles.vel[i] = v_new;
+        }
+        // Back to the whole pressure, `p = p' + p_h`, where it was solved.
+        if hydrostatic.is_some() {
+            for (p, x) in buf.pressure.iter_mut().zip(&buf.r_star) {
+                *p += p_h(x);
+            }
+            if let Some(walls) = &self.walls {
+                for (w, (p, x)) in buf.wall_pressure.iter_mut().zip(&walls.pos).enumerate() {
+                    if matrix.unknown_of[n + w].is_some() {
+                        *p += p_h(x);
+                    }
+                }
+            }
         }
         let particles = &mut self.particles;
         particles.pressure_rate.resize(n, 0.0);
@@ -401,8 +682,13 @@ impl<const D: usize> Simulation<D> {
         std::mem::swap(&mut particles.normal, &mut buf.force.normal);
         std::mem::swap(&mut particles.surface_accel, &mut buf.force.accel);
         let n_free_surface = free_surface.iter().filter(|&&f| f).count();
+        if let Some(walls) = self.walls.as_mut() {
+            std::mem::swap(&mut walls.pressure, &mut buf.wall_pressure);
+        }
         self.workspace.nl = nl;
         self.workspace.nl_star = nl_star;
+        self.workspace.wall_pairs = wp;
+        self.workspace.wall_pairs_star = wp_star;
         self.workspace.matrix = matrix;
         self.particles.free_surface = free_surface;
 
@@ -410,6 +696,10 @@ impl<const D: usize> Simulation<D> {
             self.shift(&shift, dt, &mut buf);
         }
         self.workspace.buffers = buf;
+        let in_walls = self
+            .walls
+            .as_ref()
+            .map_or(0, |w| w.count_inside(&self.particles.pos));
 
         self.time += dt;
         self.step_count += 1;
@@ -419,12 +709,24 @@ impl<const D: usize> Simulation<D> {
             poisson,
             viscous,
             n_free_surface,
+            in_walls,
         })
     }
 
     fn shift(&mut self, params: &ShiftingParams, dt: f64, buf: &mut StepBuffers<D>) {
         let mut nl = std::mem::take(&mut self.workspace.nl_shift);
         nl.rebuild(&self.particles.pos, &self.kernel, &self.domain);
+        let mut wp = std::mem::take(&mut self.workspace.wall_pairs_shift);
+        buf.wall_shift_gradient.clear();
+        if let Some(walls) = self.walls.as_mut() {
+            wp.rebuild(&self.particles.pos, walls, &self.kernel, &self.domain);
+            wall_sums::shifting_gradient(
+                &wp,
+                &self.kernel,
+                self.params.spacing,
+                &mut buf.wall_shift_gradient,
+            );
+        }
         shift_vectors(
             &nl,
             &self.kernel,
@@ -439,6 +741,7 @@ impl<const D: usize> Simulation<D> {
             self.params.spacing,
             dt,
             params,
+            &buf.wall_shift_gradient,
             &mut buf.shift,
         );
         // The velocity field stays put while the particles move through it: v_i += (dr . grad) v_i.
@@ -454,6 +757,7 @@ impl<const D: usize> Simulation<D> {
             self.particles.pos[i] = self.domain.wrap_position(self.particles.pos[i] + dr);
         }
         self.workspace.nl_shift = nl;
+        self.workspace.wall_pairs_shift = wp;
     }
 
     fn check_stability(&self, poisson: &SolveInfo) -> Result<(), SimError> {

@@ -51,9 +51,45 @@ pub fn divergence<const D: usize>(
         .collect_into_vec(out)
 }
 
+/// The pair term of a discrete pressure gradient `sum_j m / rho^2 term(p_i, p_j) grad W_ij`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GradientForm {
+    /// `p_i + p_j`: pair forces cancel and linear momentum is conserved; a pressure `P` on a
+    /// particle whose kernel a free surface cuts pushes it by `2 P grad C / rho` (the balance of
+    /// the surface-tension force, [`crate::projection::surface_pressure`]).
+    Symmetric,
+    /// `p_j - p_i`: zero for a uniform pressure wherever the kernel is cut, so a free surface is
+    /// not pushed by the pressure it carries (used for the part of the pressure the hydrostatic
+    /// pressure leaves, [`crate::solver::Simulation::hydrostatic`]).
+    Difference,
+}
+
+impl GradientForm {
+    /// The pair's pressure term.
+    #[inline]
+    pub fn term(self, p_i: f64, p_j: f64) -> f64 {
+        match self {
+            GradientForm::Symmetric => p_i + p_j,
+            GradientForm::Difference => p_j - p_i,
+        }
+    }
+}
+
 /// Pressure acceleration `grad p_i / rho_i = sum_j m (p_i/rho^2 + p_j/rho^2) grad W_ij`: the
 /// symmetric form, so that pair forces cancel and linear momentum is conserved.
 pub fn pressure_gradient<const D: usize>(
+    nl: &NeighborList<D>,
+    p: &[f64],
+    mass: f64,
+    rho: f64,
+    out: &mut Vec<Vector<D>>,
+) {
+    pressure_gradient_in(GradientForm::Symmetric, nl, p, mass, rho, out)
+}
+
+/// Pressure acceleration `sum_j m / rho^2 form(p_i, p_j) grad W_ij` in either [`GradientForm`].
+pub fn pressure_gradient_in<const D: usize>(
+    form: GradientForm,
     nl: &NeighborList<D>,
     p: &[f64],
     mass: f64,
@@ -66,7 +102,7 @@ pub fn pressure_gradient<const D: usize>(
         .map(|i| {
             let mut g = Vector::<D>::zeros();
             for q in nl.of(i) {
-                g += q.grad_w() * (p[i] + p[q.j()]);
+                g += q.grad_w() * form.term(p[i], p[q.j()]);
             }
             g * c
         })

@@ -111,7 +111,7 @@ impl ViscousOperator {
 
     /// The pair's contribution to the diagonal block of `L` (negative semi-definite).
     #[inline]
-    fn block<const D: usize>(&self, p: &Pair<D>) -> Matrix<D> {
+    pub(crate) fn block<const D: usize>(&self, p: &Pair<D>) -> Matrix<D> {
         match self.form {
             ViscousForm::Morris => {
                 Matrix::<D>::identity() * (self.c * p.rij_dot_grad_w() / (p.r2() + self.eps2))
@@ -177,10 +177,12 @@ fn dot<const D: usize>(x: &[Vector<D>], y: &[Vector<D>], partial: &mut [f64]) ->
     partial.iter().sum()
 }
 
-/// `y = (I - dt L) x`, returning `x . y` (fixed order).
+/// `y = (I - dt L) x`, returning `x . y` (fixed order). `wall_diag` (empty without walls) is
+/// the walls' diagonal block of `L` per particle ([`crate::walls::sums::viscous_terms`]).
 fn apply_dot<const D: usize>(
     nl: &NeighborList<D>,
     op: &ViscousOperator,
+    wall_diag: &[Matrix<D>],
     dt: f64,
     x: &[Vector<D>],
     y: &mut [Vector<D>],
@@ -193,7 +195,11 @@ fn apply_dot<const D: usize>(
             let mut acc = 0.0;
             for (k, yi) in ys.iter_mut().enumerate() {
                 let i = b * BLOCK + k;
-                *yi = x[i] - op.apply_row(nl, x, i) * dt;
+                let mut lx = op.apply_row(nl, x, i);
+                if let Some(d) = wall_diag.get(i) {
+                    lx += d * x[i];
+                }
+                *yi = x[i] - lx * dt;
                 acc += x[i].dot(yi);
             }
             *s = acc;
@@ -202,11 +208,13 @@ fn apply_dot<const D: usize>(
 }
 
 /// Solves `(I - dt L) x = b` by block-Jacobi-preconditioned conjugate gradients from the `x`
-/// given (the warm start), to `|b - A x| <= tolerance |b|`. `L` is `op` over the pairs of `nl`.
+/// given (the warm start), to `|b - A x| <= tolerance |b|`. `L` is `op` over the pairs of `nl`,
+/// plus `wall_diag[i]` on the diagonal of particle `i` where walls are (empty: none).
 #[allow(clippy::too_many_arguments)]
 pub fn solve_backward_euler<const D: usize>(
     nl: &NeighborList<D>,
     op: &ViscousOperator,
+    wall_diag: &[Matrix<D>],
     dt: f64,
     b: &[Vector<D>],
     x: &mut [Vector<D>],
@@ -255,10 +263,13 @@ pub fn solve_backward_euler<const D: usize>(
                 for pair in nl.of(i) {
                     a -= op.block(pair) * dt;
                 }
+                if let Some(w) = wall_diag.get(i) {
+                    a -= w * dt;
+                }
                 *d = a.try_inverse().unwrap_or_else(Matrix::<D>::identity);
             }
         });
-    apply_dot(nl, op, dt, x, r, partial);
+    apply_dot(nl, op, wall_diag, dt, x, r, partial);
     r.par_iter_mut().zip(b).for_each(|(ri, bi)| *ri = bi - *ri);
     z.par_iter_mut()
         .zip(&*r)
@@ -269,7 +280,7 @@ pub fn solve_backward_euler<const D: usize>(
     let mut rnorm = dot(r, r, partial).sqrt();
     let mut it = 0;
     while rnorm > tolerance * bnorm && it < max_iterations {
-        let pq = apply_dot(nl, op, dt, p, q, partial);
+        let pq = apply_dot(nl, op, wall_diag, dt, p, q, partial);
         let alpha = rz / pq;
         x.par_chunks_mut(BLOCK)
             .zip(r.par_chunks_mut(BLOCK))
@@ -364,7 +375,8 @@ mod tests {
             let op = ViscousOperator::new(form, mu, mass, rho, eps2, 2);
             let mut x = v.clone();
             let mut buffers = ViscousBuffers::default();
-            let info = solve_backward_euler(&nl, &op, dt, &v, &mut x, 1e-12, 500, &mut buffers);
+            let info =
+                solve_backward_euler(&nl, &op, &[], dt, &v, &mut x, 1e-12, 500, &mut buffers);
             eprintln!("{form:?}, dt = 40 explicit limits: {info:?}");
             assert!(info.converged && info.iterations < 150, "{info:?}");
             let mut lx = Vec::new();
@@ -379,7 +391,7 @@ mod tests {
                 .sqrt();
             assert!(res < 1e-11 * bnorm, "{form:?}: residual {res} of {bnorm}");
             let mut again = v.clone();
-            solve_backward_euler(&nl, &op, dt, &v, &mut again, 1e-12, 500, &mut buffers);
+            solve_backward_euler(&nl, &op, &[], dt, &v, &mut again, 1e-12, 500, &mut buffers);
             assert!(x == again, "two solves of one system differ");
             // Dissipative: the solve takes energy out of the field.
             let e = |u: &[Vector<2>]| u.iter().map(|a| a.norm_squared()).sum::<f64>();

@@ -1,0 +1,211 @@
+//! The walls' parts of the step's SPH sums, added to what the fluid-only sums of [`crate::sph`]
+//! computed. Each is the fluid sum's own pair term with the boundary particle as the neighbour.
+
+use super::{Slip, WallPairs, Walls};
+use crate::kernel::Kernel;
+use crate::sph::GradientForm;
+use crate::viscosity::ViscousOperator;
+use crate::{Matrix, Vector};
+use rayon::prelude::*;
+
+/// `div r_i += -V sum_w r_iw . grad W_iw`: beside a wall the position divergence is that of the
+/// bulk, so the free-surface test does not flag the fluid that touches it.
+pub fn add_position_divergence<const D: usize>(wp: &WallPairs<D>, volume: f64, out: &mut [f64]) {
+    out.par_iter_mut().enumerate().for_each(|(i, d)| {
+        *d -= volume * wp.of(i).iter().map(|p| p.rij_dot_grad_w()).sum::<f64>();
+    });
+}
+
+/// `div v_i += V sum_w (v_w - v_i) . grad W_iw` with `v_wall` the velocity extended into the
+/// wall ([`extended_velocity`]): the wall's normal condition is the pressure rows' Neumann
+/// condition ([`pressure_rows`]), so the divergence must not count it a second time. With the
+/// walls at rest in the divergence instead (`v_w = 0`), a column at rest under gravity is
+/// compressed against its floor every step, and its bottom rows gain 57% of the hydrostatic
+/// pressure and rise at 0.3 m/s after one step (0.2 x 0.4 m, dx = 0.01 m).
+pub fn add_divergence<const D: usize>(
+    wp: &WallPairs<D>,
+    v: &[Vector<D>],
+    v_wall: &[Vector<D>],
+    volume: f64,
+    out: &mut [f64],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, d)| {
+        *d += volume
+            * wp.of(i)
+                .iter()
+                .map(|p| (v_wall[p.j()] - v[i]).dot(&p.grad_w()))
+                .sum::<f64>();
+    });
+}
+
+/// The fluid's velocity `v` extended to each boundary particle: its kernel-weighted mean over
+/// the boundary particle's fluid neighbours (Shepard); zero where it has none.
+pub fn extended_velocity<const D: usize>(
+    wp: &WallPairs<D>,
+    v: &[Vector<D>],
+    kernel: &impl Kernel,
+    out: &mut Vec<Vector<D>>,
+) {
+    (0..wp.n_walls())
+        .into_par_iter()
+        .map(|w| {
+            let (mut s, mut sw) = (Vector::<D>::zeros(), 0.0);
+            for p in wp.fluid_of(w) {
+                let k = kernel.w(p.r());
+                s += v[p.j()] * k;
+                sw += k;
+            }
+            if sw > 0.0 { s / sw } else { s }
+        })
+        .collect_into_vec(out)
+}
+
+/// `grad p_i / rho += m / rho^2 sum_w form(p_i, p_w) grad W_iw`: the walls' part of
+/// [`crate::sph::pressure_gradient_in`], with the boundary particles' pressures `p_wall`.
+pub fn add_pressure_gradient<const D: usize>(
+    form: GradientForm,
+    wp: &WallPairs<D>,
+    p: &[f64],
+    p_wall: &[f64],
+    mass: f64,
+    rho: f64,
+    out: &mut [Vector<D>],
+) {
+    let c = mass / (rho * rho);
+    out.par_iter_mut().enumerate().for_each(|(i, g)| {
+        for q in wp.of(i) {
+            *g += q.grad_w() * (form.term(p[i], p_wall[q.j()]) * c);
+        }
+    });
+}
+
+/// The most a boundary particle's mirrored velocity may exceed the fluid particle's,
+/// `1 + d_w / d_i <= BETA_MAX`, for fluid particles very close to the wall. Morris, Fox & Zhu
+/// (1997) take 1.5; on a lattice that clips the first layer's mirror (`d_w = d_i = dx / 2`,
+/// `beta = 2`), and Poiseuille flow 20 particles across is then 4.6% slow on the axis (2.5% at
+/// 40 across), against 0.94% (0.70%) with this bound.
+pub const BETA_MAX: f64 = 100.0;
+
+/// The no-slip walls' part of the viscous operator `L` at each fluid particle, as the diagonal
+/// block `D_i = sum_w beta_iw B_iw` and the source `s_i` (zero here), so that
+/// `(L v)_i += D_i v_i - s_i` ([`crate::viscosity`]).
+///
+/// Each boundary particle shows fluid particle `i` the mirror of its velocity through the wall,
+/// `v_w = -(d_w / d_i) v_i`, `d` the distances to the wall's surface (Morris, Fox & Zhu 1997),
+/// so `v_i - v_w = beta v_i` with `beta = min(1 + d_w / d_i, BETA_MAX)`: a linear shear profile
+/// is continued through the wall exactly and vanishes on its surface, and the block keeps the
+/// implicit system symmetric. The kernel-weighted mean of the fluid's velocity mirrored onto a
+/// boundary particle instead (Adami, Hu & Adams 2012) is a mean over fluid particles at their
+/// own distances, not the mirror point: Poiseuille flow 20 particles across is then 1.0% fast on
+/// the axis (0.73% at 40 across).
+pub fn viscous_terms<const D: usize>(
+    wp: &WallPairs<D>,
+    walls: &Walls<D>,
+    op: &ViscousOperator,
+    fluid: &[Vector<D>],
+    spacing: f64,
+    diag: &mut Vec<Matrix<D>>,
+    source: &mut Vec<Vector<D>>,
+) {
+    (0..wp.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut d = Matrix::<D>::zeros();
+            let pairs = wp.of(i);
+            if !pairs.is_empty() {
+                // A fluid particle in a wall's solid is counted at a small distance in front.
+                let di = walls.signed_distance(&fluid[i]).max(0.05 * spacing);
+                for p in pairs {
+                    if walls.wall_of(p.j()).slip == Slip::NoSlip {
+                        let beta = (1.0 + walls.depth[p.j()] / di).min(BETA_MAX);
+                        d += op.block(p) * beta;
+                    }
+                }
+            }
+            (d, Vector::<D>::zeros())
+        })
+        .unzip_into_vecs(diag, source);
+}
+
+/// `(L v)_i += D_i v_i - s_i`: the walls' part of the explicit viscous acceleration.
+pub fn add_viscous<const D: usize>(
+    v: &[Vector<D>],
+    diag: &[Matrix<D>],
+    source: &[Vector<D>],
+    out: &mut [Vector<D>],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, a)| {
+        *a += diag[i] * v[i] - source[i];
+    });
+}
+
+/// The walls' part of the shifting's concentration gradient, with Lind's anti-clumping weight
+/// (see [`crate::shifting::shift_vectors`]): without it the fluid beside a wall, short of
+/// neighbours on that side, is shifted into the wall.
+pub fn shifting_gradient<const D: usize>(
+    wp: &WallPairs<D>,
+    kernel: &impl Kernel,
+    spacing: f64,
+    out: &mut Vec<Vector<D>>,
+) {
+    let w_dx = kernel.w(spacing);
+    (0..wp.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut g = Vector::<D>::zeros();
+            for p in wp.of(i) {
+                let ratio = kernel.w(p.r()) / w_dx;
+                g += p.grad_w() * (1.0 + 0.2 * ratio * ratio * ratio * ratio);
+            }
+            g
+        })
+        .collect_into_vec(out)
+}
+
+/// The right-hand side of each boundary particle's row of the pressure solve. Its pressure is
+/// the fluid's extrapolated with the Neumann condition of the corrector, `dp/dn = rho v* . n /
+/// dt` (so that `v = v* - dt grad p / rho` has no normal component at the wall):
+///
+/// ```text
+/// sum_f w_wf (p_w - p_f) = sum_f w_wf rho (v*_f . n_w / dt) (n_w . (x_w - x_f)),
+/// ```
+///
+/// `w_wf` the Laplacian's weights ([`crate::sph::laplacian_weight`]) and `n_w` the wall's
+/// normal. For a fluid at rest `v* = g dt`, and this is the hydrostatic extrapolation of Adami,
+/// Hu & Adams (2012). Only the normal part of `v*` and of the separation enter, so a flow along
+/// the wall adds nothing. Where part of the pressure (`known`, the surface pressure, and
+/// `known_wall` on the walls) is taken out of the solve, `known_f - known_wall` is added to each
+/// term.
+#[allow(clippy::too_many_arguments)]
+pub fn pressure_rows<const D: usize>(
+    wp: &WallPairs<D>,
+    walls: &Walls<D>,
+    v_star: &[Vector<D>],
+    dt: f64,
+    known: &[f64],
+    known_wall: f64,
+    mass: f64,
+    rho: f64,
+    eps2: f64,
+    out: &mut Vec<f64>,
+) {
+    (0..wp.n_walls())
+        .into_par_iter()
+        .map(|w| {
+            let n = walls.normal[w];
+            wp.fluid_of(w)
+                .iter()
+                .map(|p| {
+                    let k = crate::sph::laplacian_weight(p, mass, rho, eps2);
+                    let shift = if known.is_empty() {
+                        0.0
+                    } else {
+                        known[p.j()] - known_wall
+                    };
+                    let neumann = rho * v_star[p.j()].dot(&n) / dt * n.dot(&p.rij());
+                    k * (neumann + shift)
+                })
+                .sum()
+        })
+        .collect_into_vec(out)
+}

@@ -1,0 +1,186 @@
+//! Solid walls (`[[walls]]`, `meniscus::walls`): a water column at rest in a tank, Poiseuille
+//! flow between plates, and the one-line refusals of bad wall input.
+
+#[allow(dead_code)]
+mod support;
+
+use meniscus::case;
+use meniscus::run::run;
+use support::{parse, quiet};
+
+/// A water column 0.2 m wide and 0.4 m deep at rest in a tank, dx = 0.01 m (20 x 40 particles).
+const COLUMN: &str = r#"
+dimension = 2
+gravity = [0.0, -9.81]
+[fluid]
+density = 1000.0
+viscosity = 1.0e-3
+[particles]
+spacing = 0.01
+shape = { kind = "rectangle", center = [0.1, 0.2], size = [0.2, 0.4] }
+[[walls]]
+kind = "box_inside"
+min = [0.0, 0.0]
+max = [0.2, 0.6]
+[time]
+end = END
+[output]
+vtk = false
+"#;
+
+/// The column's pressure below the two surface rows is hydrostatic, `rho g (y_s - y)` with
+/// `y_s` the top row of particles (where the free surface holds `p = 0`; the column's edge is
+/// half a spacing above it), the fluid stays at rest, and no particle enters a wall.
+#[test]
+fn a_column_at_rest_is_hydrostatic() {
+    let c = parse(&COLUMN.replace("END", "4.0"));
+    let (rho, g, h) = (1000.0, 9.81, 0.395);
+    let speed_bound = 1e-3 * (g * 0.4f64).sqrt();
+    let (mut steps, mut max_speed, mut in_walls) = (0, 0.0f64, 0);
+    let mut worst = 0.0f64;
+    run(&c, &quiet("column"), |sim, info| {
+        steps += 1;
+        max_speed = max_speed.max(sim.particles.max_speed());
+        in_walls = in_walls.max(info.in_walls);
+        if steps % 50 == 0 {
+            for (x, p) in sim.particles.pos.iter().zip(&sim.particles.pressure) {
+                let depth = h - x[1];
+                if depth > 2.0 * 0.01 {
+                    let exact = rho * g * depth;
+                    worst = worst.max((p - exact).abs() / exact);
+                }
+            }
+        }
+    })
+    .unwrap();
+    println!(
+        "column: {steps} steps, largest speed {max_speed:.3e} m/s (bound {speed_bound:.3e}), worst pressure error {:.3}%",
+        100.0 * worst
+    );
+    assert_eq!(in_walls, 0, "no particle inside a wall");
+    assert!(max_speed < speed_bound, "speed {max_speed:e} m/s");
+    assert!(
+        worst < 0.01,
+        "pressure {:.3}% off rho g depth",
+        100.0 * worst
+    );
+}
+
+/// Plane Poiseuille flow: plates at y = +-L/2, L = 1 mm, periodic along x, body force
+/// g = 1e-4 m/s^2, nu = 1e-6 m^2/s, 20 particles across. The steady profile is
+/// `g (L^2/4 - y^2) / (2 nu)`, 1.25e-5 m/s on the axis (Morris, Fox & Zhu 1997).
+const CHANNEL: &str = r#"
+dimension = 2
+gravity = [1.0e-4, 0.0]
+[fluid]
+density = 1000.0
+viscosity = 1.0e-3
+[particles]
+spacing = 5.0e-5
+shape = { kind = "rectangle", center = [3.0e-4, 0.0], size = [6.0e-4, 1.0e-3] }
+[domain]
+kind = "periodic"
+min = [0.0, -1.0e-3]
+max = [6.0e-4, 1.0e-3]
+[[walls]]
+kind = "plane"
+point = [0.0, -5.0e-4]
+normal = [0.0, 1.0]
+slip = "SLIP"
+[[walls]]
+kind = "plane"
+point = [0.0, 5.0e-4]
+normal = [0.0, -1.0]
+slip = "SLIP"
+[time]
+end = 2.0
+max_dt = 1.0e-2
+[numerics]
+viscosity_solver = "implicit"
+free_surface = false
+[output]
+vtk = false
+"#;
+
+/// The steady Poiseuille profile within 1% of the axis speed, with the implicit viscous term
+/// at 128 times the explicit limit; no particle enters a plate.
+#[test]
+fn poiseuille_flow_between_plates() {
+    let c = parse(&CHANNEL.replace("SLIP", "no_slip"));
+    let (g, nu, l) = (1e-4, 1e-6, 1e-3);
+    let exact = |y: f64| g * (l * l / 4.0 - y * y) / (2.0 * nu);
+    let mut in_walls = 0;
+    let mut worst = 0.0f64;
+    let mut last_time = 0.0;
+    run(&c, &quiet("poiseuille"), |sim, info| {
+        in_walls = in_walls.max(info.in_walls);
+        last_time = sim.time;
+        if sim.time > 1.9 {
+            worst = sim
+                .particles
+                .pos
+                .iter()
+                .zip(&sim.particles.vel)
+                .map(|(x, v)| (v[0] - exact(x[1])).abs() / exact(0.0))
+                .fold(0.0, f64::max);
+        }
+    })
+    .unwrap();
+    println!(
+        "poiseuille: worst error {:.3}% of the axis speed at t = {last_time}",
+        100.0 * worst
+    );
+    assert_eq!(in_walls, 0);
+    assert!(worst < 0.01, "profile {:.3}% off", 100.0 * worst);
+}
+
+fn refused(text: &str) -> String {
+    case::parse(text)
+        .and_then(|f| f.validate::<2>("t"))
+        .map(|_| ())
+        .expect_err("must be refused")
+        .to_string()
+}
+
+/// Bad wall input is one line naming the field.
+#[test]
+fn bad_walls_are_refused_with_one_line() {
+    let base = COLUMN.replace("END", "1.0");
+    let overlap = base.replace("max = [0.2, 0.6]", "max = [0.15, 0.6]");
+    assert_eq!(
+        refused(&overlap),
+        "particles.shape overlaps walls[0]: 200 particles lie inside it or within a quarter spacing of it"
+    );
+    let angle = base.replace(
+        "max = [0.2, 0.6]",
+        "max = [0.2, 0.6]\ncontact_angle = 180.0",
+    );
+    assert_eq!(
+        refused(&angle),
+        "walls[0].contact_angle = 180: must be in (0, 180) degrees"
+    );
+    let thin = base.replace(
+        "[[walls]]",
+        "[[walls]]\nkind = \"box_outside\"\nmin = [0.3, 0.0]\nmax = [0.31, 0.5]\n[[walls]]",
+    );
+    assert!(
+        refused(&thin).starts_with("walls[0] is 1.000e-2 thick"),
+        "{}",
+        refused(&thin)
+    );
+    let plane = base.replace(
+        "[[walls]]",
+        "[[walls]]\nkind = \"plane\"\npoint = [0.0, -0.1]\nnormal = [0.0, 1.0]\n[[walls]]",
+    );
+    assert!(
+        refused(&plane).starts_with("walls[0]: a plane needs min and max"),
+        "{}",
+        refused(&plane)
+    );
+    let unknown = base.replace("kind = \"box_inside\"", "kind = \"sphere\"");
+    assert!(
+        refused(&unknown).contains("sphere"),
+        "{}",
+        refused(&unknown)
+    );
+}
