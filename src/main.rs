@@ -102,6 +102,7 @@ enum StudyArg {
     Timestep,
     Smoothing,
     Coalescence,
+    Walls,
     All,
 }
 
@@ -472,12 +473,13 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
             StudyArg::Timestep => "timestep",
             StudyArg::Smoothing => "smoothing",
             StudyArg::Coalescence => "coalescence",
+            StudyArg::Walls => "walls",
             StudyArg::All => "all",
         },
         if quick { " --quick" } else { "" }
     );
     type Study = fn(&validate::ValidateOptions) -> std::io::Result<validate::StudyOutput>;
-    let studies: [(StudyArg, &str, Study); 7] = [
+    let studies: [(StudyArg, &str, Study); 8] = [
         (StudyArg::Square, "square", validate::square),
         (StudyArg::Laplace, "laplace", validate::laplace),
         (StudyArg::Currents, "currents", validate::currents),
@@ -485,6 +487,7 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
         (StudyArg::Timestep, "timestep", validate::timestep),
         (StudyArg::Smoothing, "smoothing", validate::smoothing),
         (StudyArg::Coalescence, "coalescence", validate::coalescence),
+        (StudyArg::Walls, "walls", validate::walls),
     ];
     for (kind, name, f) in studies {
         if study != StudyArg::All && study != kind {

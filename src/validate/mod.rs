@@ -19,6 +19,7 @@ pub mod smoothing;
 pub mod square;
 pub mod theory;
 pub mod timestep;
+pub mod walls;
 
 pub use coalescence::{Merger, coalescence, coalescence_case, merge};
 pub use currents::currents;
@@ -37,6 +38,7 @@ pub use theory::{
     damped_period, mode_damped_period, mode_gamma, mode_omega, oscillation_gamma, oscillation_omega,
 };
 pub use timestep::{TIMESTEP_MULTIPLES, TIMESTEP_SIGMA, TIMESTEP_U0, capillary_time, timestep};
+pub use walls::walls;
 
 use crate::case::{self, Case};
 use crate::run::RunOptions;
