@@ -184,3 +184,61 @@ fn bad_walls_are_refused_with_one_line() {
         refused(&unknown)
     );
 }
+
+/// The same column in 3D (8 x 8 x 16 particles): at rest, hydrostatic, and the frames hold the
+/// boundary particles after the fluid with the field `wall`.
+#[test]
+fn a_3d_column_at_rest_is_hydrostatic_and_its_frames_show_the_walls() {
+    let text = r#"
+dimension = 3
+gravity = [0.0, 0.0, -9.81]
+[fluid]
+density = 1000.0
+viscosity = 1.0e-3
+[particles]
+spacing = 0.01
+shape = { kind = "rectangle", center = [0.04, 0.04, 0.08], size = [0.08, 0.08, 0.16] }
+[[walls]]
+kind = "box_inside"
+min = [0.0, 0.0, 0.0]
+max = [0.08, 0.08, 0.25]
+[time]
+end = 0.4
+[output]
+every = 0.4
+"#;
+    let c = case::parse(text).unwrap().validate::<3>("column3d").unwrap();
+    let n_fluid = 8 * 8 * 16;
+    let n_walls = c.walls.as_ref().unwrap().len();
+    let mut opts = quiet("column3d");
+    opts.frames = true;
+    let (mut max_speed, mut worst) = (0.0f64, 0.0f64);
+    let summary = run(&c, &opts, |sim, _| {
+        max_speed = max_speed.max(sim.particles.max_speed());
+        if sim.step_count > 0 {
+            for (x, p) in sim.particles.pos.iter().zip(&sim.particles.pressure) {
+                let depth = 0.155 - x[2];
+                if depth > 0.015 {
+                    worst = worst.max((p - 1000.0 * 9.81 * depth).abs() / (1000.0 * 9.81 * depth));
+                }
+            }
+        }
+    })
+    .unwrap();
+    assert!(max_speed < 1e-3 * (9.81f64 * 0.16).sqrt(), "{max_speed}");
+    assert!(worst < 0.01, "pressure {:.3}% off", 100.0 * worst);
+    let frame = std::fs::read_to_string(opts.out_dir.join("column3d_00000.vtu")).unwrap();
+    assert!(
+        frame.contains(&format!("NumberOfPoints=\"{}\"", n_fluid + n_walls)),
+        "fluid and walls in the frame"
+    );
+    let wall_field = frame.split("Name=\"wall\"").nth(1).expect("a wall field");
+    let flags: Vec<&str> = wall_field
+        .lines()
+        .skip(1)
+        .take(n_fluid + n_walls)
+        .collect();
+    assert_eq!(flags.iter().filter(|f| **f == "1").count(), n_walls);
+    assert_eq!(flags.iter().filter(|f| **f == "0").count(), n_fluid);
+    assert!(summary.frames >= 2);
+}
