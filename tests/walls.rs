@@ -207,7 +207,10 @@ end = 0.4
 [output]
 every = 0.4
 "#;
-    let c = case::parse(text).unwrap().validate::<3>("column3d").unwrap();
+    let c = case::parse(text)
+        .unwrap()
+        .validate::<3>("column3d")
+        .unwrap();
     let n_fluid = 8 * 8 * 16;
     let n_walls = c.walls.as_ref().unwrap().len();
     let mut opts = quiet("column3d");
@@ -233,11 +236,7 @@ every = 0.4
         "fluid and walls in the frame"
     );
     let wall_field = frame.split("Name=\"wall\"").nth(1).expect("a wall field");
-    let flags: Vec<&str> = wall_field
-        .lines()
-        .skip(1)
-        .take(n_fluid + n_walls)
-        .collect();
+    let flags: Vec<&str> = wall_field.lines().skip(1).take(n_fluid + n_walls).collect();
     assert_eq!(flags.iter().filter(|f| **f == "1").count(), n_walls);
     assert_eq!(flags.iter().filter(|f| **f == "0").count(), n_fluid);
     assert!(summary.frames >= 2);

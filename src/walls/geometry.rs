@@ -530,7 +530,7 @@ impl Lattice {
             points.retain(|x| in_bounds(x, bounds, self));
             return Ok(points);
         }
-        let (lo, hi) = bounds.ok_or("a 3D cylinder needs bounds to limit its length")?;
+        let (lo, hi) = bounds.ok_or("a 3D cylinder needs min and max to limit its length")?;
         // Along a coordinate axis the slices share the fluid lattice's coordinates exactly.
         let aligned = coordinate_axis(axis);
         let (s_lo, s_hi) = match aligned {
