@@ -498,6 +498,7 @@ impl<const D: usize> Simulation<D> {
             wall_sums::pressure_rows(
                 wp,
                 walls,
+                &self.particles.vel,
                 &buf.v_star,
                 dt,
                 known,

@@ -163,23 +163,26 @@ pub fn shifting_gradient<const D: usize>(
 }
 
 /// The right-hand side of each boundary particle's row of the pressure solve. Its pressure is
-/// the fluid's extrapolated with the Neumann condition of the corrector, `dp/dn = rho v* . n /
-/// dt` (so that `v = v* - dt grad p / rho` has no normal component at the wall):
+/// the fluid's extrapolated with the momentum balance at the wall (Adami, Hu & Adams 2012, for a
+/// wall at rest):
 ///
 /// ```text
-/// sum_f w_wf (p_w - p_f) = sum_f w_wf rho (v*_f . n_w / dt) (n_w . (x_w - x_f)),
+/// sum_f w_wf (p_w - p_f) = sum_f w_wf rho (a_f . (x_w - x_f) + (v_f . n_w / dt) (n_w . (x_w - x_f))),
 /// ```
 ///
-/// `w_wf` the Laplacian's weights ([`crate::sph::laplacian_weight`]) and `n_w` the wall's
-/// normal. For a fluid at rest `v* = g dt`, and this is the hydrostatic extrapolation of Adami,
-/// Hu & Adams (2012). Only the normal part of `v*` and of the separation enter, so a flow along
-/// the wall adds nothing. Where part of the pressure (`known`, the surface pressure, and
-/// `known_wall` on the walls) is taken out of the solve, `known_f - known_wall` is added to each
-/// term.
+/// `w_wf` the Laplacian's weights ([`crate::sph::laplacian_weight`]), `a_f = (v*_f - v_f) / dt`
+/// the predictor's acceleration (gravity, viscosity, surface tension), along the whole
+/// separation, as a hydrostatic pressure is extrapolated in every direction (above a free
+/// surface's level a tank's wall then holds a pressure near zero, not the fluid's below it);
+/// and the corrector's Neumann condition on the fluid's velocity `v_f`, normal part only, which
+/// removes a velocity into the wall in one step while a flow along the wall adds nothing. Where
+/// part of the pressure (`known`, the surface pressure, and `known_wall` on the walls) is taken
+/// out of the solve, `known_f - known_wall` is added to each term.
 #[allow(clippy::too_many_arguments)]
 pub fn pressure_rows<const D: usize>(
     wp: &WallPairs<D>,
     walls: &Walls<D>,
+    v: &[Vector<D>],
     v_star: &[Vector<D>],
     dt: f64,
     known: &[f64],
@@ -202,8 +205,11 @@ pub fn pressure_rows<const D: usize>(
                     } else {
                         known[p.j()] - known_wall
                     };
-                    let neumann = rho * v_star[p.j()].dot(&n) / dt * n.dot(&p.rij());
-                    k * (neumann + shift)
+                    let f = p.j();
+                    let r = p.rij();
+                    let accel = (v_star[f] - v[f]) / dt;
+                    let momentum = rho * (accel.dot(&r) + v[f].dot(&n) / dt * n.dot(&r));
+                    k * (momentum + shift)
                 })
                 .sum()
         })
