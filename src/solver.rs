@@ -237,7 +237,13 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// The reference point `x0` of the hydrostatic pressure `p_h = rho g . (x - x0)`, when gravity
-    /// acts on a fluid with a free surface.
+    /// acts on a fluid with a free surface that walls hold.
+    ///
+    /// Without walls gravity stays a body force of the predictor: a fluid in free fall then has
+    /// `div v* = 0`, no pressure, and falls at exactly `g`. With the hydrostatic pressure it would
+    /// not: a drop of R/dx = 15 falls 6% slow after 5 ms and deforms (velocity spread 1.3e-3 m/s),
+    /// since the solved part's gradient is short of `rho g` where the free surface cuts the
+    /// kernel.
     ///
     /// There the pressure is solved as `p = p_h + p'`: gravity is balanced by the exact gradient
     /// of `p_h` rather than by the SPH gradient of the solved pressure, and the solve finds `p'`,
@@ -248,8 +254,10 @@ impl<const D: usize> Simulation<D> {
     /// 0.4 m deep (dx = 0.01 m) then has a pressure gradient 6% above `rho g` after one step,
     /// rises at 5e-3 m/s, and its top rows reach 0.1-0.3 m/s within 400 steps at any step.
     pub fn hydrostatic(&self) -> Option<Vector<D>> {
-        (self.params.gravity.norm() > 0.0 && self.params.free_surface_threshold.is_some())
-            .then_some(self.params.hydrostatic_origin)
+        (self.walls.is_some()
+            && self.params.gravity.norm() > 0.0
+            && self.params.free_surface_threshold.is_some())
+        .then_some(self.params.hydrostatic_origin)
     }
 
     /// The capillary time-step limit with coefficient 1, `sqrt(rho h^3 / (2 pi sigma))`.

@@ -241,3 +241,36 @@ every = 0.4
     assert_eq!(flags.iter().filter(|f| **f == "0").count(), n_fluid);
     assert!(summary.frames >= 2);
 }
+
+/// Without walls gravity is a body force: a drop in free fall (R/dx = 15) falls at `g` exactly
+/// and does not deform. (The hydrostatic pressure, which walls switch on, gives 6% slow here.)
+#[test]
+fn a_drop_without_walls_falls_at_g() {
+    let c = parse(
+        r#"
+dimension = 2
+gravity = [0.0, -9.81]
+[fluid]
+density = 1000.0
+viscosity = 0.1
+[particles]
+spacing = 1.0e-4
+shape = { kind = "circle", center = [0.0, 0.0], radius = 1.5e-3 }
+[time]
+end = 2.0e-3
+[output]
+vtk = false
+"#,
+    );
+    let mut sim = c.build();
+    while sim.time < c.end_time - 1e-12 {
+        sim.step().unwrap();
+    }
+    let p = &sim.particles;
+    for v in &p.vel {
+        assert!(
+            (v[1] + 9.81 * sim.time).abs() < 1e-9 && v[0].abs() < 1e-9,
+            "{v:?}"
+        );
+    }
+}
