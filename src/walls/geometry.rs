@@ -1802,7 +1802,11 @@ mod tests {
             axis: v3(1.0, 0.0, 0.0),
             inside: true,
         };
-        assert!(pipe.fill(0.1, 0.3, None).unwrap_err().contains("needs min and max"));
+        assert!(
+            pipe.fill(0.1, 0.3, None)
+                .unwrap_err()
+                .contains("needs min and max")
+        );
         let bad = WallShape::Polygon {
             vertices: vec![v2(0.0, 0.0), v2(1.0, 0.0)],
             inside: true,
