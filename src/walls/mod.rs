@@ -6,14 +6,16 @@
 //! boundary particles within the support ([`WallPairs`]), and its transpose, the fluid
 //! neighbours of each boundary particle. What each term of the step takes from the walls:
 //!
-//! - the free-surface test and the velocity divergence count the boundary particles as
-//!   neighbours at rest, so a fluid particle beside a wall is neither on the free surface nor
-//!   short of neighbours ([`sums`]);
+//! - the free-surface test counts the boundary particles as neighbours, so a fluid particle beside
+//!   a wall is not taken for free surface; the velocity divergence sees them carrying the fluid's
+//!   `v*` extended into the wall, since the wall's normal condition is the pressure rows' Neumann
+//!   condition and must not be counted twice ([`sums::add_divergence`]);
 //! - the pressure Poisson equation has one more unknown per boundary particle with a fluid
-//!   neighbour: its row extrapolates the fluid's pressure to it, with the hydrostatic term of
-//!   Adami, Hu & Adams (2012), `p_w = sum_f w_wf (p_f + rho g . (x_w - x_f)) / sum_f w_wf`, the
-//!   weights `w_wf` being the Laplacian's own, so that the whole matrix stays symmetric and the
-//!   multigrid-preconditioned CG applies ([`crate::projection::PoissonMatrix::assemble_into`]);
+//!   neighbour: its row extrapolates the fluid's pressure to it with the momentum balance at the
+//!   wall (Adami, Hu & Adams 2012) and the corrector's Neumann condition
+//!   ([`sums::pressure_rows`]), the weights being the Laplacian's own, so that the whole matrix
+//!   stays symmetric and the multigrid-preconditioned CG applies
+//!   ([`crate::projection::PoissonMatrix::assemble_with_walls`]);
 //! - the pressure gradient of the corrector sums the boundary particles' pressures like the
 //!   fluid's, so a wall pushes back exactly as hard as the extrapolated pressure says;
 //! - the viscous term (explicit or implicit) sees a no-slip wall's boundary particles with the
