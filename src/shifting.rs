@@ -53,6 +53,14 @@ impl Default for ShiftingParams {
     }
 }
 
+/// Lind's anti-clumping factor `1 + 0.2 (W_ij / W(dx))^4` of a pair's term in the shift's
+/// concentration gradient, for the pair's kernel value `w` and `w_dx = W(dx)`.
+#[inline]
+pub fn anti_clumping(w: f64, w_dx: f64) -> f64 {
+    let ratio = w / w_dx;
+    1.0 + 0.2 * ratio * ratio * ratio * ratio
+}
+
 /// Shift vectors `dr_i = -A h max(|v_i|, f |v|max) dt grad C_i` with Lind's anti-clumping
 /// term `(1 + 0.2 (W_ij / W(dx))^4)`, at most `max_shift` spacings, written into `out`.
 ///
@@ -124,8 +132,7 @@ pub fn shift_vectors<const D: usize>(
             }
             let (mut g, mut near_surface) = (Vector::<D>::zeros(), false);
             for p in nl.of(i) {
-                let ratio = kernel.w(p.r()) / w_dx;
-                g += p.grad_w() * (1.0 + 0.2 * ratio * ratio * ratio * ratio);
+                g += p.grad_w() * anti_clumping(kernel.w(p.r()), w_dx);
                 near_surface |= outer_surface[p.j()];
             }
             if let Some(w) = wall_gradient.get(i) {

@@ -369,9 +369,8 @@ impl<const D: usize> Simulation<D> {
                     .zip(&self.particles.pos)
                     .map(|((p, r), x)| p + dt * r - p_h(x)),
             );
-            sph::pressure_gradient(&nl, &buf.p_old, mass, rho, &mut buf.grad_p_old);
+            buf.wall_known.clear();
             if let Some(walls) = &self.walls {
-                buf.wall_known.clear();
                 buf.wall_known.extend(
                     walls
                         .pressure
@@ -379,16 +378,17 @@ impl<const D: usize> Simulation<D> {
                         .zip(&walls.pos)
                         .map(|(p, x)| p - p_h(x)),
                 );
-                wall_sums::add_pressure_gradient(
-                    GradientForm::Symmetric,
-                    &wp,
-                    &buf.p_old,
-                    &buf.wall_known,
-                    mass,
-                    rho,
-                    &mut buf.grad_p_old,
-                );
             }
+            wall_sums::pressure_gradient(
+                GradientForm::Symmetric,
+                &nl,
+                self.walls.as_ref().map(|_| &wp),
+                &buf.p_old,
+                &buf.wall_known,
+                mass,
+                rho,
+                &mut buf.grad_p_old,
+            );
             buf.visc_rhs.clear();
             buf.visc_rhs.extend((0..n).map(|i| {
                 self.particles.vel[i] + (buf.force.accel[i] + body - buf.grad_p_old[i]) * dt
@@ -459,18 +459,16 @@ impl<const D: usize> Simulation<D> {
         buf.wall_known.clear();
         buf.wall_known.resize(n_walls, known_wall);
         if split {
-            sph::pressure_gradient(&nl_star, &buf.pressure, mass, rho, &mut buf.v_tmp);
-            if let Some(wp) = walls_star {
-                wall_sums::add_pressure_gradient(
-                    GradientForm::Symmetric,
-                    wp,
-                    &buf.pressure,
-                    &buf.wall_known,
-                    mass,
-                    rho,
-                    &mut buf.v_tmp,
-                );
-            }
+            wall_sums::pressure_gradient(
+                GradientForm::Symmetric,
+                &nl_star,
+                walls_star,
+                &buf.pressure,
+                &buf.wall_known,
+                mass,
+                rho,
+                &mut buf.v_tmp,
+            );
             for (g, v) in buf.v_tmp.iter_mut().zip(&buf.v_star) {
                 *g = v - *g * dt;
             }
@@ -618,42 +616,31 @@ impl<const D: usize> Simulation<D> {
             buf.wall_known.clear();
             buf.wall_known
                 .extend(buf.wall_pressure.iter().map(|p| p - known_wall));
-            sph::pressure_gradient_in(
+            wall_sums::pressure_gradient(
                 GradientForm::Difference,
                 &nl_star,
+                walls_star,
                 &buf.p_unknown,
+                &buf.wall_known,
                 mass,
                 rho,
                 &mut buf.v_tmp,
             );
-            if let Some(wp) = walls_star {
-                wall_sums::add_pressure_gradient(
-                    GradientForm::Difference,
-                    wp,
-                    &buf.p_unknown,
-                    &buf.wall_known,
-                    mass,
-                    rho,
-                    &mut buf.v_tmp,
-                );
-            }
             // As a gradient of v*: `v = v* - dt g_eff`.
             for ((g, b), v) in buf.v_tmp.iter_mut().zip(base).zip(&buf.v_star) {
                 *g += (v - b) / dt;
             }
         } else {
-            sph::pressure_gradient(&nl_star, &buf.pressure, mass, rho, &mut buf.v_tmp);
-            if let Some(wp) = walls_star {
-                wall_sums::add_pressure_gradient(
-                    GradientForm::Symmetric,
-                    wp,
-                    &buf.pressure,
-                    &buf.wall_pressure,
-                    mass,
-                    rho,
-                    &mut buf.v_tmp,
-                );
-            }
+            wall_sums::pressure_gradient(
+                GradientForm::Symmetric,
+                &nl_star,
+                walls_star,
+                &buf.pressure,
+                &buf.wall_pressure,
+                mass,
+                rho,
+                &mut buf.v_tmp,
+            );
         }
         for i in 0..n {
             let v_new = buf.v_star[i] - buf.v_tmp[i] * dt;

@@ -111,25 +111,18 @@ impl<const D: usize> Walls<D> {
             .map(|(x, &k)| walls[k as usize].shape.normal(x))
             .collect();
         let n = pos.len();
-        let depth = pos
-            .iter()
-            .map(|x| {
-                -walls
-                    .iter()
-                    .map(|w| w.shape.signed_distance(x))
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .collect();
-        Ok(Self {
+        let mut all = Self {
             walls,
             pos,
             owner,
             normal,
-            depth,
+            depth: Vec::new(),
             pressure: vec![0.0; n],
             grid: None,
             grid_cell: 0.0,
-        })
+        };
+        all.depth = all.pos.iter().map(|x| -all.signed_distance(x)).collect();
+        Ok(all)
     }
 
     /// Number of boundary particles.

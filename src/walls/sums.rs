@@ -3,6 +3,7 @@
 
 use super::{Slip, WallPairs, Walls};
 use crate::kernel::Kernel;
+use crate::shifting::anti_clumping;
 use crate::sph::GradientForm;
 use crate::viscosity::ViscousOperator;
 use crate::{Matrix, Vector};
@@ -58,6 +59,25 @@ pub fn extended_velocity<const D: usize>(
             if sw > 0.0 { s / sw } else { s }
         })
         .collect_into_vec(out)
+}
+
+/// The pressure acceleration of [`crate::sph::pressure_gradient_in`] over the fluid's pairs `nl`,
+/// plus, with walls (`wp`), the boundary particles' part with their pressures `p_wall`.
+#[allow(clippy::too_many_arguments)]
+pub fn pressure_gradient<const D: usize>(
+    form: GradientForm,
+    nl: &crate::neighbors::NeighborList<D>,
+    wp: Option<&WallPairs<D>>,
+    p: &[f64],
+    p_wall: &[f64],
+    mass: f64,
+    rho: f64,
+    out: &mut Vec<Vector<D>>,
+) {
+    crate::sph::pressure_gradient_in(form, nl, p, mass, rho, out);
+    if let Some(wp) = wp {
+        add_pressure_gradient(form, wp, p, p_wall, mass, rho, out);
+    }
 }
 
 /// `grad p_i / rho += m / rho^2 sum_w form(p_i, p_w) grad W_iw`: the walls' part of
@@ -152,12 +172,10 @@ pub fn shifting_gradient<const D: usize>(
     (0..wp.len())
         .into_par_iter()
         .map(|i| {
-            let mut g = Vector::<D>::zeros();
-            for p in wp.of(i) {
-                let ratio = kernel.w(p.r()) / w_dx;
-                g += p.grad_w() * (1.0 + 0.2 * ratio * ratio * ratio * ratio);
-            }
-            g
+            wp.of(i)
+                .iter()
+                .map(|p| p.grad_w() * anti_clumping(kernel.w(p.r()), w_dx))
+                .sum()
         })
         .collect_into_vec(out)
 }
