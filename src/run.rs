@@ -1,7 +1,7 @@
 //! Running a case: the time loop with frames, diagnostics and a progress bar.
 
 use crate::case::{self, Case, CaseError, CaseFile};
-use crate::output::{CsvWriter, FrameSeries};
+use crate::output::{Cell, CsvWriter, FrameSeries};
 use crate::solver::{SimError, Simulation, StepInfo};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -149,6 +149,32 @@ pub const DIAGNOSTICS: [&str; 12] = [
     "in_walls",
 ];
 
+/// One row of `diagnostics.csv` (the columns of [`DIAGNOSTICS`]) after a step that returned
+/// `info`; `r_center` is the radius of the centre-pressure average (half of
+/// [`equivalent_radius`] in a run).
+pub fn diagnostics_row<const D: usize>(
+    sim: &Simulation<D>,
+    info: &StepInfo,
+    r_center: f64,
+) -> [Cell; DIAGNOSTICS.len()] {
+    let p = &sim.particles;
+    let max_st = p.surface_accel.iter().map(|a| a.norm()).fold(0.0, f64::max);
+    [
+        sim.step_count.into(),
+        sim.time.into(),
+        info.dt.into(),
+        p.kinetic_energy().into(),
+        p.max_speed().into(),
+        sim.center_pressure(r_center).into(),
+        info.poisson.iterations.into(),
+        info.poisson.relative_residual.into(),
+        info.n_free_surface.into(),
+        max_st.into(),
+        info.viscous.iterations.into(),
+        info.in_walls.into(),
+    ]
+}
+
 /// Radius of the disc (ball) with the particles' total volume.
 pub fn equivalent_radius<const D: usize>(sim: &Simulation<D>) -> f64 {
     let v = sim.particles.len() as f64 * sim.particles.volume();
@@ -211,22 +237,7 @@ pub fn run_simulation<const D: usize>(
                 });
             }
         };
-        let p = &sim.particles;
-        let max_st = p.surface_accel.iter().map(|a| a.norm()).fold(0.0, f64::max);
-        csv.row(&[
-            sim.step_count.into(),
-            sim.time.into(),
-            info.dt.into(),
-            p.kinetic_energy().into(),
-            p.max_speed().into(),
-            sim.center_pressure(r_center).into(),
-            info.poisson.iterations.into(),
-            info.poisson.relative_residual.into(),
-            info.n_free_surface.into(),
-            max_st.into(),
-            info.viscous.iterations.into(),
-            info.in_walls.into(),
-        ])?;
+        csv.row(&diagnostics_row(sim, &info, r_center))?;
         observe(sim, &info);
         if write_frames && sim.time >= next_frame - eps {
             frame(sim, &mut series)?;
