@@ -625,6 +625,8 @@ pub struct OutputSpec {
     pub vtk: bool,
     /// Fields in the frames (default: all of [`FIELDS`]).
     pub fields: Option<Vec<String>>,
+    /// A checkpoint after every this many frames of the schedule (default 1; 0: none).
+    pub checkpoint_every: Option<i64>,
 }
 
 fn yes() -> bool {
@@ -637,6 +639,7 @@ impl Default for OutputSpec {
             every: None,
             vtk: true,
             fields: None,
+            checkpoint_every: None,
         }
     }
 }
@@ -688,6 +691,9 @@ pub struct Case<const D: usize> {
     pub output_every: f64,
     pub vtk: bool,
     pub fields: Vec<String>,
+    /// A checkpoint after every this many frames of the schedule (0: none), written by
+    /// `meniscus run` (see [`crate::checkpoint`]).
+    pub checkpoint_every: usize,
     /// Solid walls and their boundary particles.
     pub walls: Option<Walls<D>>,
 }
@@ -972,6 +978,15 @@ impl CaseFile {
             Some(e) => positive("output.every", e)?,
             None => end_time / 20.0,
         };
+        let checkpoint_every = match o.checkpoint_every {
+            None => 1,
+            Some(k) if k >= 0 => k as usize,
+            Some(k) => {
+                return err(format!(
+                    "output.checkpoint_every = {k}: must be a whole number of frames >= 0 (0: no checkpoints)"
+                ));
+            }
+        };
         let fields = match &o.fields {
             Some(list) => {
                 for fld in list {
@@ -1089,6 +1104,7 @@ impl CaseFile {
             sort_every: n.sort_every,
             surface_pressure: n.surface_pressure,
             output_every,
+            checkpoint_every,
             vtk: o.vtk,
             fields,
             walls,

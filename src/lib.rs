@@ -15,6 +15,7 @@
 //! [`validate`] the paper's studies, each against its analytic value.
 
 pub mod case;
+pub mod checkpoint;
 pub mod interface;
 pub mod kernel;
 pub mod layout;

@@ -5,10 +5,12 @@ use clap::{Parser, Subcommand};
 use meniscus::Vector;
 use meniscus::case;
 use meniscus::interface::{EvalAt, ReconstructionParams, SolverKind, reconstruct};
-use meniscus::run::{CaseRunError, RunOptions, default_out_dir, run_case_file};
+use meniscus::run::{CaseRunError, RunError, RunOptions, default_out_dir, run_case_file};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// mimalloc keeps freed pages for reuse: with the system allocator the step's large buffers are
 /// handed back to the kernel and faulted in again every step, about a tenth of a step at 40k
@@ -36,6 +38,10 @@ enum Command {
         /// Output folder (default: out/<case name>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Continue the run whose output folder is DIR from its last checkpoint (the case may
+        /// differ only in time.end, time.max_dt and [output]).
+        #[arg(long, value_name = "DIR", conflicts_with = "out")]
+        resume: Option<PathBuf>,
         /// No progress bar or summary.
         #[arg(long)]
         quiet: bool,
@@ -132,7 +138,12 @@ fn main() -> ExitCode {
 
 fn execute(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run { case, out, quiet } => run_case(&case, out, quiet),
+        Command::Run {
+            case,
+            out,
+            resume,
+            quiet,
+        } => run_case(&case, out, resume, quiet),
         Command::Validate { study, out, quick } => validate_cmd(study, &out, quick),
         Command::Reconstruct {
             particles,
@@ -188,21 +199,48 @@ fn execute(cli: Cli) -> Result<()> {
     }
 }
 
-fn run_case(path: &Path, out: Option<PathBuf>, quiet: bool) -> Result<()> {
+fn run_case(path: &Path, out: Option<PathBuf>, resume: Option<PathBuf>, quiet: bool) -> Result<()> {
     let file = case::read(path)?;
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().to_string())
         .unwrap_or_else(|| "case".into());
-    let out = out.unwrap_or_else(|| default_out_dir(path));
+    let out = resume
+        .clone()
+        .or(out)
+        .unwrap_or_else(|| default_out_dir(path));
+    // The first Ctrl-C ends the run after the step under way, with a checkpoint; a second one
+    // ends it at once.
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    })
+    .context("cannot install the Ctrl-C handler")?;
     let opts = RunOptions {
         out_dir: out.clone(),
         quiet,
         frames: true,
+        checkpoints: true,
+        resume: resume.is_some(),
+        stop: Some(stop),
     };
     let summary = match run_case_file(&file, &name, &opts) {
         Ok(s) => s,
         Err(CaseRunError::Case(e)) => bail!("{e}"),
+        Err(CaseRunError::Run(e @ RunError::Stopped { checkpoint, .. })) => {
+            eprintln!("{e}");
+            if checkpoint {
+                eprintln!(
+                    "resume with: meniscus run {} --resume {}",
+                    path.display(),
+                    out.display()
+                );
+            }
+            std::process::exit(130);
+        }
         Err(CaseRunError::Run(e)) => {
             return Err(e).with_context(|| format!("running {}", path.display()));
         }

@@ -184,6 +184,10 @@ impl FrameSeries {
         let file = format!("{}_{:05}.vtu", self.name, self.frames.len());
         write_vtu(&self.dir.join(&file), p, fields, walls)?;
         self.frames.push((t, file));
+        self.write_pvd()
+    }
+
+    fn write_pvd(&self) -> io::Result<()> {
         let mut s = String::from(
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n",
         );
@@ -192,6 +196,31 @@ impl FrameSeries {
         }
         s.push_str("</Collection>\n</VTKFile>\n");
         write_atomically(&self.pvd_path(), s.as_bytes())
+    }
+
+    /// A series continued from `frames` (time and file name) written earlier in `dir`, as at a
+    /// checkpoint: the `.pvd` is rewritten to them, and the frame files numbered after them,
+    /// written after the checkpoint by a run that then stopped, are removed.
+    pub fn resume(dir: &Path, name: &str, frames: Vec<(f64, String)>) -> io::Result<Self> {
+        let series = Self {
+            dir: dir.to_path_buf(),
+            name: name.to_string(),
+            frames,
+        };
+        for k in series.frames.len().. {
+            let stale = dir.join(format!("{name}_{k:05}.vtu"));
+            if !stale.exists() {
+                break;
+            }
+            fs::remove_file(stale)?;
+        }
+        series.write_pvd()?;
+        Ok(series)
+    }
+
+    /// The frames written so far: time and file name.
+    pub fn frames(&self) -> &[(f64, String)] {
+        &self.frames
     }
 
     /// Path of the `.pvd` file.
@@ -252,6 +281,34 @@ impl CsvWriter {
         let mut out = io::BufWriter::new(fs::File::create(path)?);
         writeln!(out, "{}", header.join(","))?;
         Ok(Self { out })
+    }
+
+    /// Opens `path`, cut to its first `len` bytes, to append rows after them (a resumed run's
+    /// diagnostics, after the rows up to its checkpoint).
+    pub fn resume(path: &Path, len: u64) -> io::Result<Self> {
+        let f = fs::OpenOptions::new().write(true).open(path)?;
+        let have = f.metadata()?.len();
+        if have < len {
+            return Err(io::Error::new(
+                io::ErrorKind::UnexpectedEof,
+                format!(
+                    "{}: {have} bytes, shorter than the {len} at the checkpoint",
+                    path.display()
+                ),
+            ));
+        }
+        f.set_len(len)?;
+        let mut out = io::BufWriter::new(f);
+        io::Seek::seek(&mut out, io::SeekFrom::End(0))?;
+        Ok(Self { out })
+    }
+
+    /// Flushes and syncs the rows to disk and returns the file's length in bytes.
+    pub fn sync(&mut self) -> io::Result<u64> {
+        self.out.flush()?;
+        let f = self.out.get_ref();
+        f.sync_data()?;
+        f.metadata().map(|m| m.len())
     }
 
     /// Appends a row.

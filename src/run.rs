@@ -1,14 +1,17 @@
 //! Running a case: the time loop with frames, diagnostics and a progress bar.
 
 use crate::case::{self, Case, CaseError, CaseFile};
+use crate::checkpoint::{self, CheckpointError, RunState};
 use crate::output::{Cell, CsvWriter, FrameSeries};
 use crate::solver::{SimError, Simulation, StepInfo};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// How to run.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct RunOptions {
     /// Where frames and diagnostics go (created if missing).
     pub out_dir: PathBuf,
@@ -16,6 +19,14 @@ pub struct RunOptions {
     pub quiet: bool,
     /// Write `.vtu` frames (the case's `output.vtk` must also allow it).
     pub frames: bool,
+    /// Write checkpoints on the case's `output.checkpoint_every` schedule, and one when `stop`
+    /// is raised.
+    pub checkpoints: bool,
+    /// Continue from the checkpoint in `out_dir` rather than from the start.
+    pub resume: bool,
+    /// Raised (by a Ctrl-C handler, say) to end the run after the step under way, with a
+    /// checkpoint when `checkpoints` is set.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 /// What a finished run did.
@@ -49,6 +60,15 @@ pub enum RunError {
         error: SimError,
         frames: usize,
         dir: String,
+    },
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// `stop` was raised: the run ended after step `step`.
+    #[error("stopped at step {step}, t = {time:e} s{}", if *.checkpoint { "; checkpoint written" } else { "" })]
+    Stopped {
+        step: usize,
+        time: f64,
+        checkpoint: bool,
     },
 }
 
@@ -84,7 +104,7 @@ pub enum CaseRunError {
 /// end = 2e-5
 /// "#;
 /// let out = std::env::temp_dir().join("meniscus_doc_run");
-/// let opts = RunOptions { out_dir: out, quiet: true, frames: false };
+/// let opts = RunOptions { out_dir: out, quiet: true, ..Default::default() };
 /// let summary = run_case_text(case, "drop", &opts)?;
 /// assert!(summary.steps > 0 && (summary.time - 2e-5).abs() < 1e-12);
 /// assert!(summary.diagnostics.exists());
@@ -206,20 +226,62 @@ pub fn run_simulation<const D: usize>(
     std::fs::create_dir_all(&opts.out_dir)?;
     let start = Instant::now();
     let diagnostics = opts.out_dir.join("diagnostics.csv");
-    let mut csv = CsvWriter::create(&diagnostics, &DIAGNOSTICS)?;
+    let checkpoint_path = opts.out_dir.join(checkpoint::FILE);
     let write_frames = opts.frames && case.vtk;
-    let mut series = FrameSeries::new(&opts.out_dir, &case.name);
     let r_center = 0.5 * equivalent_radius(sim);
-    let bar = progress_bar(opts.quiet);
-    let mut next_frame = 0.0;
     let frame = |sim: &mut Simulation<D>, series: &mut FrameSeries| -> std::io::Result<()> {
         sim.update_density();
         series.write(sim.time, &sim.particles, &case.fields, sim.walls.as_ref())
     };
-    if write_frames {
-        frame(sim, &mut series)?;
-        next_frame += case.output_every;
-    }
+    // The frame schedule runs whether or not frames are written: checkpoints follow it.
+    let (mut csv, mut series, mut next_frame, mut frame_count) = if opts.resume {
+        let saved = checkpoint::read(&checkpoint_path, case)?;
+        let run = saved.run.clone();
+        saved.restore(sim);
+        if !opts.quiet {
+            eprintln!(
+                "resuming from the checkpoint at step {}, t = {:e} s",
+                sim.step_count, sim.time
+            );
+        }
+        (
+            CsvWriter::resume(&diagnostics, run.diagnostics_bytes)?,
+            FrameSeries::resume(&opts.out_dir, &case.name, run.frames)?,
+            run.next_frame,
+            run.frame_count,
+        )
+    } else {
+        let mut series = FrameSeries::new(&opts.out_dir, &case.name);
+        if write_frames {
+            frame(sim, &mut series)?;
+        }
+        (
+            CsvWriter::create(&diagnostics, &DIAGNOSTICS)?,
+            series,
+            case.output_every,
+            1,
+        )
+    };
+    let bar = progress_bar(opts.quiet);
+    // A checkpoint drops the step's workspace (see `checkpoint`), so that a run resumed from
+    // it takes the same steps as this one.
+    let save = |sim: &mut Simulation<D>,
+                csv: &mut CsvWriter,
+                series: &FrameSeries,
+                next_frame: f64,
+                frame_count: usize|
+     -> Result<(), RunError> {
+        let run = RunState {
+            next_frame,
+            frame_count,
+            frames: series.frames().to_vec(),
+            diagnostics_bytes: csv.sync()?,
+        };
+        checkpoint::write(&checkpoint_path, sim, case, &run)?;
+        sim.workspace = Default::default();
+        Ok(())
+    };
+    let mut saved_at = opts.resume.then_some(sim.step_count);
     observe(sim, &StepInfo::default());
     let t_end = case.end_time;
     let eps = 1e-9 * t_end;
@@ -239,15 +301,39 @@ pub fn run_simulation<const D: usize>(
         };
         csv.row(&diagnostics_row(sim, &info, r_center))?;
         observe(sim, &info);
-        if write_frames && sim.time >= next_frame - eps {
-            frame(sim, &mut series)?;
+        if sim.time >= next_frame - eps {
+            if write_frames {
+                frame(sim, &mut series)?;
+            }
             next_frame += case.output_every;
+            frame_count += 1;
+            let every = case.checkpoint_every;
+            if opts.checkpoints && every > 0 && (frame_count - 1).is_multiple_of(every) {
+                save(sim, &mut csv, &series, next_frame, frame_count)?;
+                saved_at = Some(sim.step_count);
+            }
         }
         bar.set_position((1000.0 * sim.time / t_end).min(1000.0) as u64);
         bar.set_message(format!(
             "t = {:.3e} / {:.3e} s, step {}, dt {:.2e}",
             sim.time, t_end, sim.step_count, info.dt
         ));
+        if opts.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst)) {
+            if opts.checkpoints {
+                save(sim, &mut csv, &series, next_frame, frame_count)?;
+            }
+            csv.flush()?;
+            bar.abandon();
+            return Err(RunError::Stopped {
+                step: sim.step_count,
+                time: sim.time,
+                checkpoint: opts.checkpoints,
+            });
+        }
+    }
+    // A last checkpoint, from which the run can be continued to a later end.
+    if opts.checkpoints && case.checkpoint_every > 0 && saved_at != Some(sim.step_count) {
+        save(sim, &mut csv, &series, next_frame, frame_count)?;
     }
     csv.flush()?;
     bar.finish_and_clear();

@@ -10,6 +10,7 @@ fn quiet(name: &str) -> RunOptions {
         out_dir: std::env::temp_dir().join(format!("meniscus-st-{name}-{}", std::process::id())),
         quiet: true,
         frames: false,
+        ..Default::default()
     }
 }
 

@@ -169,6 +169,7 @@ fn quiet(dir: &Path) -> RunOptions {
         out_dir: dir.to_path_buf(),
         quiet: true,
         frames: false,
+        ..Default::default()
     }
 }
 

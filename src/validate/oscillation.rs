@@ -255,6 +255,8 @@ pub fn run_oscillation(spec: &OscillationSpec, dir: &Path) -> std::io::Result<Os
         Ok(_) => {}
         Err(crate::run::RunError::Sim { error, .. }) => tr.error = Some(error.to_string()),
         Err(crate::run::RunError::Io(e)) => return Err(e),
+        // The study's runs neither resume nor stop.
+        Err(e) => return Err(std::io::Error::other(e.to_string())),
     }
     Ok(tr)
 }

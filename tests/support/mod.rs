@@ -14,6 +14,7 @@ pub fn quiet(name: &str) -> RunOptions {
         out_dir: std::env::temp_dir().join(format!("meniscus-test-{name}-{}", std::process::id())),
         quiet: true,
         frames: false,
+        ..Default::default()
     }
 }
 
