@@ -4,7 +4,9 @@ use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 use meniscus::Vector;
 use meniscus::case;
-use meniscus::interface::{EvalAt, ReconstructionParams, SolverKind, reconstruct};
+use meniscus::interface::{
+    EvalAt, ReconstructOptions, ReconstructionParams, SolverChoice, reconstruct,
+};
 use meniscus::run::{CaseRunError, RunOptions, default_out_dir, run_case_file};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -148,32 +150,23 @@ fn execute(cli: Cli) -> Result<()> {
             png,
         } => {
             let (dim, pts) = read_particles(&particles)?;
-            if !(spacing.is_finite() && spacing > 0.0) {
-                bail!("--spacing = {spacing}: must be a number > 0");
+            let params = ReconstructOptions {
+                spacing,
+                h_ratio,
+                eta,
+                discrepancy,
+                solver: match solver {
+                    SolverArg::Adaptive => SolverChoice::Adaptive,
+                    SolverArg::Global => SolverChoice::Global,
+                    SolverArg::Local => SolverChoice::Local,
+                },
+                at: match at {
+                    AtArg::Particle => EvalAt::Particle,
+                    AtArg::Interface => EvalAt::Interface,
+                },
             }
-            if !(h_ratio.is_finite() && h_ratio > 0.5 && h_ratio <= 4.0) {
-                bail!("--h-ratio = {h_ratio}: must be in (0.5, 4]");
-            }
-            let mut params = ReconstructionParams::new(spacing);
-            params.h = h_ratio * spacing;
-            if let Some(e) = eta {
-                if !(e.is_finite() && (0.0..1.0).contains(&e)) {
-                    bail!("--eta = {e}: must be in [0, 1)");
-                }
-                params.eta = e;
-            }
-            if discrepancy {
-                params.smoothing = meniscus::interface::SmoothingRule::Discrepancy { noise: 0.0 };
-            }
-            params.solver = match solver {
-                SolverArg::Adaptive => SolverKind::default(),
-                SolverArg::Global => SolverKind::Global,
-                SolverArg::Local => SolverKind::default_local(),
-            };
-            params.eval_at = match at {
-                AtArg::Particle => EvalAt::Particle,
-                AtArg::Interface => EvalAt::Interface,
-            };
+            .params()
+            .map_err(|e| anyhow::anyhow!(e.flag_message()))?;
             let files = ReconstructFiles {
                 out: &out,
                 data_points: data_points.as_deref(),
@@ -336,9 +329,10 @@ fn reconstruct_cmd<const D: usize>(
     header.extend(axes[..D].iter().map(|a| format!("n{a}")));
     header.extend(["kappa".into(), "band".into(), "unresolved".into()]);
     let mut s = header.join(",") + "\n";
+    let c_rbf = rec.c_rbf_at_particles(&pts);
     for (i, x) in pts.iter().enumerate() {
         let band = rec.in_band[i];
-        let c_rbf = if band { rec.c_rbf[i] } else { rec.fit.value(x) };
+        let c_rbf = c_rbf[i];
         let mut row: Vec<String> = (0..D).map(|a| format!("{:e}", x[a])).collect();
         row.push(format!("{:e}", rec.c_sph[i]));
         row.push(format!("{c_rbf:e}"));
@@ -362,33 +356,9 @@ fn reconstruct_cmd<const D: usize>(
         }
         std::fs::write(path, s).with_context(|| format!("cannot write {}", path.display()))?;
     }
-    let band: Vec<f64> = rec
-        .kappa
-        .iter()
-        .zip(&rec.in_band)
-        .filter(|x| *x.1)
-        .map(|x| *x.0)
-        .collect();
-    let mean_kappa = band.iter().sum::<f64>() / band.len().max(1) as f64;
+    let (band, mean_kappa) = rec.band_curvature();
     if let Some(path) = files.fit_info {
-        let info = serde_json::json!({
-            "points": rec.data_points.len(),
-            "eta": params.eta,
-            "rho": rec.rho_input(),
-            "rho_scaled": rec.rho_scaled,
-            "kernel": "cubic",
-            "degree": params.poly_degree,
-            "solver": solver_name(&params.solver),
-            "spacing": params.spacing,
-            "h": params.h,
-            "band_particles": band.len(),
-            "interfaces": rec.interfaces,
-            "unresolved_particles": rec.unresolved.iter().filter(|&&u| u).count(),
-            "mean_kappa": mean_kappa,
-            "seconds": seconds,
-            "scipy": format!("RBFInterpolator(points, c, kernel='cubic', degree={}, smoothing=rho) reproduces c_rbf of the global solver (rho is null for the adaptive solver, whose fits are least-squares conics)", params.poly_degree),
-        });
-        std::fs::write(path, serde_json::to_string_pretty(&info)?)
+        std::fs::write(path, serde_json::to_string_pretty(&rec.fit_info(seconds))?)
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     if let Some(path) = files.png {
@@ -397,7 +367,7 @@ fn reconstruct_cmd<const D: usize>(
     println!(
         "{} particles, {} in the band, {} data points, {} interface{}, mean curvature {:.4e}, {:.1} ms",
         pts.len(),
-        band.len(),
+        band,
         rec.data_points.len(),
         rec.interfaces,
         if rec.interfaces == 1 { "" } else { "s" },
@@ -526,12 +496,4 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
         out.join("summary.csv").display()
     );
     Ok(())
-}
-
-fn solver_name(s: &SolverKind) -> &'static str {
-    match s {
-        SolverKind::Adaptive(_) => "adaptive",
-        SolverKind::Global => "global",
-        SolverKind::Local(_) => "local",
-    }
 }

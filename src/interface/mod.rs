@@ -16,6 +16,7 @@ pub mod curvature;
 pub mod data_points;
 pub mod local;
 pub mod noise;
+pub mod options;
 pub mod rbf;
 pub mod shapes;
 
@@ -28,6 +29,7 @@ pub use contour::{Contour, Polyline, marching_squares};
 pub use curvature::{EvalAt, normal_and_curvature, project_to_level};
 pub use data_points::Placement;
 pub use local::{LocalParams, PartitionOfUnity};
+pub use options::{ReconstructOptions, SolverChoice};
 pub use rbf::{CubicRbf, FieldEval, RhoChoice, eta_from_rho, rho_from_eta};
 
 use crate::Vector;
