@@ -12,7 +12,8 @@
 //!
 //! Below them: [`case`] parses and checks case files, [`solver::Simulation`] is one time step
 //! at a time, [`interface`] is the reconstruction, [`surface_tension`] the force models, and
-//! [`validate`] the paper's studies, each against its analytic value.
+//! [`validate`] the paper's studies, each against its analytic value; [`particle_files`] reads
+//! the particle files of other SPH codes for `reconstruct`.
 
 pub mod case;
 pub mod interface;
@@ -21,6 +22,7 @@ pub mod layout;
 pub mod multigrid;
 pub mod neighbors;
 pub mod output;
+pub mod particle_files;
 pub mod particles;
 pub mod plot;
 pub mod projection;

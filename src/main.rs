@@ -54,11 +54,19 @@ enum Command {
         #[arg(long)]
         quick: bool,
     },
-    /// Reconstruct the interface of a particle set (CSV) and report normals and curvature.
+    /// Reconstruct the interface of a particle set and report normals and curvature.
     Reconstruct {
-        /// Particles: a CSV with a header naming columns x,y (2D) or x,y,z (3D).
+        /// Particles: a CSV with a header naming columns x,y (2D) or x,y,z (3D), a VTK XML
+        /// file (.vtu, .vtp: TrixiParticles.jl, meniscus frames, ParaView), a legacy VTK file
+        /// (.vtk: DualSPHysics, SPlisHSPlasH) or a PySPH .npz. The format is told from the
+        /// contents, else from the extension; VTK and npz points whose z is all 0 are 2D.
         #[arg(long)]
         particles: PathBuf,
+        /// Keep only the particles whose point-data field FIELD (a CSV column) equals the
+        /// number VALUE, e.g. wall=0 or Type=3; repeat to combine. In a PySPH file,
+        /// array=NAME picks the particle array (default: the only one, else fluid).
+        #[arg(long, value_name = "FIELD=VALUE")]
+        select: Vec<meniscus::particle_files::Select>,
         /// Particle spacing dx (the nominal volume is dx^D).
         #[arg(long)]
         spacing: f64,
@@ -138,6 +146,7 @@ fn execute(cli: Cli) -> Result<()> {
         Command::Validate { study, out, quick } => validate_cmd(study, &out, quick),
         Command::Reconstruct {
             particles,
+            select,
             spacing,
             h_ratio,
             eta,
@@ -149,7 +158,8 @@ fn execute(cli: Cli) -> Result<()> {
             fit_info,
             png,
         } => {
-            let (dim, pts) = read_particles(&particles)?;
+            let set = meniscus::particle_files::read(&particles, &select)?;
+            let (dim, pts) = (set.dim, set.points);
             let params = ReconstructOptions {
                 spacing,
                 h_ratio,
@@ -215,92 +225,6 @@ fn run_case(path: &Path, out: Option<PathBuf>, quiet: bool) -> Result<()> {
         println!("diagnostics: {}", summary.diagnostics.display());
     }
     Ok(())
-}
-
-/// Reads particle positions from a CSV with a header naming `x,y` or `x,y,z`.
-fn read_particles(path: &Path) -> Result<(usize, Vec<Vec<f64>>)> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let Some((_, header)) = lines.next() else {
-        bail!("{}: empty file", path.display());
-    };
-    let cols: Vec<String> = header
-        .split(',')
-        .map(|c| c.trim().to_ascii_lowercase())
-        .collect();
-    let find = |name: &str| cols.iter().position(|c| c == name);
-    let (Some(ix), Some(iy)) = (find("x"), find("y")) else {
-        bail!(
-            "{}: line 1: the header must name columns x and y (found: {header})",
-            path.display()
-        );
-    };
-    let iz = find("z");
-    let idx: Vec<usize> = match iz {
-        Some(z) => vec![ix, iy, z],
-        None => vec![ix, iy],
-    };
-    let mut pts = Vec::new();
-    let mut line_of = Vec::new();
-    for (n, line) in lines {
-        let fields: Vec<&str> = line.split(',').map(|f| f.trim()).collect();
-        let mut p = Vec::with_capacity(idx.len());
-        for (&k, name) in idx.iter().zip(["x", "y", "z"]) {
-            let Some(f) = fields.get(k) else {
-                bail!("{}: line {}: missing column {name}", path.display(), n + 1);
-            };
-            let v: f64 = f.parse().map_err(|_| {
-                anyhow::anyhow!(
-                    "{}: line {}: {name} = \"{f}\" is not a number",
-                    path.display(),
-                    n + 1
-                )
-            })?;
-            if !v.is_finite() {
-                bail!(
-                    "{}: line {}: {name} = {v} is not finite",
-                    path.display(),
-                    n + 1
-                );
-            }
-            p.push(v);
-        }
-        pts.push(p);
-        line_of.push(n + 1);
-    }
-    if pts.len() < 8 {
-        bail!(
-            "{}: {} particles: need at least 8",
-            path.display(),
-            pts.len()
-        );
-    }
-    // Two particles at one point make the colour count it twice and say nothing of an
-    // interface: most often a file holding two copies of the same set.
-    let mut order: Vec<usize> = (0..pts.len()).collect();
-    order.sort_by(|&a, &b| {
-        pts[a]
-            .iter()
-            .zip(&pts[b])
-            .map(|(x, y)| x.total_cmp(y))
-            .find(|o| o.is_ne())
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
-    if let Some(w) = order.windows(2).find(|w| pts[w[0]] == pts[w[1]]) {
-        let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
-        bail!(
-            "{}: lines {} and {} hold the same point {:?}: coincident particles",
-            path.display(),
-            line_of[a],
-            line_of[b],
-            pts[a]
-        );
-    }
-    Ok((idx.len(), pts))
 }
 
 struct ReconstructFiles<'a> {
