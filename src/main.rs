@@ -4,7 +4,9 @@ use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 use meniscus::Vector;
 use meniscus::case;
-use meniscus::interface::{EvalAt, ReconstructionParams, SolverKind, reconstruct};
+use meniscus::interface::{
+    EvalAt, ReconstructOptions, ReconstructionParams, SolverChoice, reconstruct,
+};
 use meniscus::run::{CaseRunError, RunError, RunOptions, default_out_dir, run_case_file};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -58,11 +60,19 @@ enum Command {
         #[arg(long)]
         quick: bool,
     },
-    /// Reconstruct the interface of a particle set (CSV) and report normals and curvature.
+    /// Reconstruct the interface of a particle set and report normals and curvature.
     Reconstruct {
-        /// Particles: a CSV with a header naming columns x,y (2D) or x,y,z (3D).
+        /// Particles: a CSV with a header naming columns x,y (2D) or x,y,z (3D), a VTK XML
+        /// file (.vtu, .vtp: TrixiParticles.jl, meniscus frames, ParaView), a legacy VTK file
+        /// (.vtk: DualSPHysics, SPlisHSPlasH) or a PySPH .npz. The format is told from the
+        /// contents, else from the extension; VTK and npz points whose z is all 0 are 2D.
         #[arg(long)]
         particles: PathBuf,
+        /// Keep only the particles whose point-data field FIELD (a CSV column) equals the
+        /// number VALUE, e.g. wall=0 or Type=3; repeat to combine. In a PySPH file,
+        /// array=NAME picks the particle array (default: the only one, else fluid).
+        #[arg(long, value_name = "FIELD=VALUE")]
+        select: Vec<meniscus::particle_files::Select>,
         /// Particle spacing dx (the nominal volume is dx^D).
         #[arg(long)]
         spacing: f64,
@@ -147,6 +157,7 @@ fn execute(cli: Cli) -> Result<()> {
         Command::Validate { study, out, quick } => validate_cmd(study, &out, quick),
         Command::Reconstruct {
             particles,
+            select,
             spacing,
             h_ratio,
             eta,
@@ -158,33 +169,25 @@ fn execute(cli: Cli) -> Result<()> {
             fit_info,
             png,
         } => {
-            let (dim, pts) = read_particles(&particles)?;
-            if !(spacing.is_finite() && spacing > 0.0) {
-                bail!("--spacing = {spacing}: must be a number > 0");
+            let set = meniscus::particle_files::read(&particles, &select)?;
+            let (dim, pts) = (set.dim, set.points);
+            let params = ReconstructOptions {
+                spacing,
+                h_ratio,
+                eta,
+                discrepancy,
+                solver: match solver {
+                    SolverArg::Adaptive => SolverChoice::Adaptive,
+                    SolverArg::Global => SolverChoice::Global,
+                    SolverArg::Local => SolverChoice::Local,
+                },
+                at: match at {
+                    AtArg::Particle => EvalAt::Particle,
+                    AtArg::Interface => EvalAt::Interface,
+                },
             }
-            if !(h_ratio.is_finite() && h_ratio > 0.5 && h_ratio <= 4.0) {
-                bail!("--h-ratio = {h_ratio}: must be in (0.5, 4]");
-            }
-            let mut params = ReconstructionParams::new(spacing);
-            params.h = h_ratio * spacing;
-            if let Some(e) = eta {
-                if !(e.is_finite() && (0.0..1.0).contains(&e)) {
-                    bail!("--eta = {e}: must be in [0, 1)");
-                }
-                params.eta = e;
-            }
-            if discrepancy {
-                params.smoothing = meniscus::interface::SmoothingRule::Discrepancy { noise: 0.0 };
-            }
-            params.solver = match solver {
-                SolverArg::Adaptive => SolverKind::default(),
-                SolverArg::Global => SolverKind::Global,
-                SolverArg::Local => SolverKind::default_local(),
-            };
-            params.eval_at = match at {
-                AtArg::Particle => EvalAt::Particle,
-                AtArg::Interface => EvalAt::Interface,
-            };
+            .params()
+            .map_err(|e| anyhow::anyhow!(e.flag_message()))?;
             let files = ReconstructFiles {
                 out: &out,
                 data_points: data_points.as_deref(),
@@ -262,92 +265,6 @@ fn run_case(path: &Path, out: Option<PathBuf>, resume: Option<PathBuf>, quiet: b
     Ok(())
 }
 
-/// Reads particle positions from a CSV with a header naming `x,y` or `x,y,z`.
-fn read_particles(path: &Path) -> Result<(usize, Vec<Vec<f64>>)> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let Some((_, header)) = lines.next() else {
-        bail!("{}: empty file", path.display());
-    };
-    let cols: Vec<String> = header
-        .split(',')
-        .map(|c| c.trim().to_ascii_lowercase())
-        .collect();
-    let find = |name: &str| cols.iter().position(|c| c == name);
-    let (Some(ix), Some(iy)) = (find("x"), find("y")) else {
-        bail!(
-            "{}: line 1: the header must name columns x and y (found: {header})",
-            path.display()
-        );
-    };
-    let iz = find("z");
-    let idx: Vec<usize> = match iz {
-        Some(z) => vec![ix, iy, z],
-        None => vec![ix, iy],
-    };
-    let mut pts = Vec::new();
-    let mut line_of = Vec::new();
-    for (n, line) in lines {
-        let fields: Vec<&str> = line.split(',').map(|f| f.trim()).collect();
-        let mut p = Vec::with_capacity(idx.len());
-        for (&k, name) in idx.iter().zip(["x", "y", "z"]) {
-            let Some(f) = fields.get(k) else {
-                bail!("{}: line {}: missing column {name}", path.display(), n + 1);
-            };
-            let v: f64 = f.parse().map_err(|_| {
-                anyhow::anyhow!(
-                    "{}: line {}: {name} = \"{f}\" is not a number",
-                    path.display(),
-                    n + 1
-                )
-            })?;
-            if !v.is_finite() {
-                bail!(
-                    "{}: line {}: {name} = {v} is not finite",
-                    path.display(),
-                    n + 1
-                );
-            }
-            p.push(v);
-        }
-        pts.push(p);
-        line_of.push(n + 1);
-    }
-    if pts.len() < 8 {
-        bail!(
-            "{}: {} particles: need at least 8",
-            path.display(),
-            pts.len()
-        );
-    }
-    // Two particles at one point make the colour count it twice and say nothing of an
-    // interface: most often a file holding two copies of the same set.
-    let mut order: Vec<usize> = (0..pts.len()).collect();
-    order.sort_by(|&a, &b| {
-        pts[a]
-            .iter()
-            .zip(&pts[b])
-            .map(|(x, y)| x.total_cmp(y))
-            .find(|o| o.is_ne())
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
-    if let Some(w) = order.windows(2).find(|w| pts[w[0]] == pts[w[1]]) {
-        let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
-        bail!(
-            "{}: lines {} and {} hold the same point {:?}: coincident particles",
-            path.display(),
-            line_of[a],
-            line_of[b],
-            pts[a]
-        );
-    }
-    Ok((idx.len(), pts))
-}
-
 struct ReconstructFiles<'a> {
     out: &'a Path,
     data_points: Option<&'a Path>,
@@ -374,9 +291,10 @@ fn reconstruct_cmd<const D: usize>(
     header.extend(axes[..D].iter().map(|a| format!("n{a}")));
     header.extend(["kappa".into(), "band".into(), "unresolved".into()]);
     let mut s = header.join(",") + "\n";
+    let c_rbf = rec.c_rbf_at_particles(&pts);
     for (i, x) in pts.iter().enumerate() {
         let band = rec.in_band[i];
-        let c_rbf = if band { rec.c_rbf[i] } else { rec.fit.value(x) };
+        let c_rbf = c_rbf[i];
         let mut row: Vec<String> = (0..D).map(|a| format!("{:e}", x[a])).collect();
         row.push(format!("{:e}", rec.c_sph[i]));
         row.push(format!("{c_rbf:e}"));
@@ -400,33 +318,9 @@ fn reconstruct_cmd<const D: usize>(
         }
         std::fs::write(path, s).with_context(|| format!("cannot write {}", path.display()))?;
     }
-    let band: Vec<f64> = rec
-        .kappa
-        .iter()
-        .zip(&rec.in_band)
-        .filter(|x| *x.1)
-        .map(|x| *x.0)
-        .collect();
-    let mean_kappa = band.iter().sum::<f64>() / band.len().max(1) as f64;
+    let (band, mean_kappa) = rec.band_curvature();
     if let Some(path) = files.fit_info {
-        let info = serde_json::json!({
-            "points": rec.data_points.len(),
-            "eta": params.eta,
-            "rho": rec.rho_input(),
-            "rho_scaled": rec.rho_scaled,
-            "kernel": "cubic",
-            "degree": params.poly_degree,
-            "solver": solver_name(&params.solver),
-            "spacing": params.spacing,
-            "h": params.h,
-            "band_particles": band.len(),
-            "interfaces": rec.interfaces,
-            "unresolved_particles": rec.unresolved.iter().filter(|&&u| u).count(),
-            "mean_kappa": mean_kappa,
-            "seconds": seconds,
-            "scipy": format!("RBFInterpolator(points, c, kernel='cubic', degree={}, smoothing=rho) reproduces c_rbf of the global solver (rho is null for the adaptive solver, whose fits are least-squares conics)", params.poly_degree),
-        });
-        std::fs::write(path, serde_json::to_string_pretty(&info)?)
+        std::fs::write(path, serde_json::to_string_pretty(&rec.fit_info(seconds))?)
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     if let Some(path) = files.png {
@@ -435,7 +329,7 @@ fn reconstruct_cmd<const D: usize>(
     println!(
         "{} particles, {} in the band, {} data points, {} interface{}, mean curvature {:.4e}, {:.1} ms",
         pts.len(),
-        band.len(),
+        band,
         rec.data_points.len(),
         rec.interfaces,
         if rec.interfaces == 1 { "" } else { "s" },
@@ -564,12 +458,4 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
         out.join("summary.csv").display()
     );
     Ok(())
-}
-
-fn solver_name(s: &SolverKind) -> &'static str {
-    match s {
-        SolverKind::Adaptive(_) => "adaptive",
-        SolverKind::Global => "global",
-        SolverKind::Local(_) => "local",
-    }
 }
