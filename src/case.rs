@@ -627,6 +627,9 @@ pub struct OutputSpec {
     pub fields: Option<Vec<String>>,
     /// A checkpoint after every this many frames of the schedule (default 1; 0: none).
     pub checkpoint_every: Option<i64>,
+    /// Write the reconstructed interface beside each frame (2D runs with surface tension).
+    #[serde(default = "yes")]
+    pub surface: bool,
 }
 
 fn yes() -> bool {
@@ -640,6 +643,7 @@ impl Default for OutputSpec {
             vtk: true,
             fields: None,
             checkpoint_every: None,
+            surface: true,
         }
     }
 }
@@ -694,6 +698,8 @@ pub struct Case<const D: usize> {
     /// A checkpoint after every this many frames of the schedule (0: none), written by
     /// `meniscus run` (see [`crate::checkpoint`]).
     pub checkpoint_every: usize,
+    /// Write the reconstructed interface as `.vtp` beside each frame ([`crate::surface_mesh`]).
+    pub surface: bool,
     /// Solid walls and their boundary particles.
     pub walls: Option<Walls<D>>,
 }
@@ -1105,6 +1111,7 @@ impl CaseFile {
             surface_pressure: n.surface_pressure,
             output_every,
             checkpoint_every,
+            surface: o.surface,
             vtk: o.vtk,
             fields,
             walls,

@@ -87,6 +87,7 @@ pub fn fingerprint<const D: usize>(case: &Case<D>) -> String {
     c.checkpoint_every = 0;
     c.vtk = false;
     c.fields.clear();
+    c.surface = false;
     format!("{:08x}", crc32fast::hash(format!("{c:?}").as_bytes()))
 }
 

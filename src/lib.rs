@@ -31,6 +31,7 @@ pub mod run;
 pub mod shifting;
 pub mod solver;
 pub mod sph;
+pub mod surface_mesh;
 pub mod surface_tension;
 pub mod validate;
 pub mod viscosity;

@@ -8,6 +8,7 @@ use meniscus::interface::{
     EvalAt, ReconstructOptions, ReconstructionParams, SolverChoice, reconstruct,
 };
 use meniscus::run::{CaseRunError, RunError, RunOptions, default_out_dir, run_case_file};
+use meniscus::surface_mesh::SurfaceMesh;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -106,6 +107,10 @@ enum Command {
         /// Draw particles, data points, interface and curvature-scaled normals (2D).
         #[arg(long)]
         png: Option<PathBuf>,
+        /// Write the reconstructed interface here as VTK PolyData: the `C_rbf = 0.5` polylines
+        /// with the fit's normal and curvature at each vertex (2D).
+        #[arg(long)]
+        surface: Option<PathBuf>,
     },
 }
 
@@ -168,6 +173,7 @@ fn execute(cli: Cli) -> Result<()> {
             data_points,
             fit_info,
             png,
+            surface,
         } => {
             let set = meniscus::particle_files::read(&particles, &select)?;
             let (dim, pts) = (set.dim, set.points);
@@ -193,7 +199,11 @@ fn execute(cli: Cli) -> Result<()> {
                 data_points: data_points.as_deref(),
                 fit_info: fit_info.as_deref(),
                 png: png.as_deref(),
+                surface: surface.as_deref(),
             };
+            if dim == 3 && surface.is_some() {
+                bail!("--surface: surfaces are written for 2D particle sets only (3D: not yet)");
+            }
             match dim {
                 2 => reconstruct_cmd::<2>(&pts, &params, &files),
                 _ => reconstruct_cmd::<3>(&pts, &params, &files),
@@ -260,6 +270,9 @@ fn run_case(path: &Path, out: Option<PathBuf>, resume: Option<PathBuf>, quiet: b
         if let Some(s) = &summary.series {
             println!("frames: {} (open in ParaView)", s.display());
         }
+        if let Some(s) = &summary.surfaces {
+            println!("interface: {} (open beside the frames)", s.display());
+        }
         println!("diagnostics: {}", summary.diagnostics.display());
     }
     Ok(())
@@ -270,6 +283,7 @@ struct ReconstructFiles<'a> {
     data_points: Option<&'a Path>,
     fit_info: Option<&'a Path>,
     png: Option<&'a Path>,
+    surface: Option<&'a Path>,
 }
 
 fn reconstruct_cmd<const D: usize>(
@@ -325,6 +339,12 @@ fn reconstruct_cmd<const D: usize>(
     }
     if let Some(path) = files.png {
         draw_reconstruction(&rec, &pts, path)?;
+    }
+    if let Some(path) = files.surface
+        && let Some(mesh) = SurfaceMesh::of(&rec)
+    {
+        mesh.write_vtp(path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
     }
     println!(
         "{} particles, {} in the band, {} data points, {} interface{}, mean curvature {:.4e}, {:.1} ms",

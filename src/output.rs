@@ -160,15 +160,23 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
 pub struct FrameSeries {
     dir: PathBuf,
     name: String,
+    ext: &'static str,
     frames: Vec<(f64, String)>,
 }
 
 impl FrameSeries {
     /// A series `dir/name.pvd` of frames `dir/name_NNNNN.vtu`.
     pub fn new(dir: &Path, name: &str) -> Self {
+        Self::of_files(dir, name, "vtu")
+    }
+
+    /// A series `dir/name.pvd` of files `dir/name_NNNNN.ext`, written by the caller
+    /// ([`FrameSeries::write_with`]).
+    pub fn of_files(dir: &Path, name: &str, ext: &'static str) -> Self {
         Self {
             dir: dir.to_path_buf(),
             name: name.to_string(),
+            ext,
             frames: Vec::new(),
         }
     }
@@ -181,10 +189,27 @@ impl FrameSeries {
         fields: &[String],
         walls: Option<&Walls<D>>,
     ) -> io::Result<()> {
-        let file = format!("{}_{:05}.vtu", self.name, self.frames.len());
-        write_vtu(&self.dir.join(&file), p, fields, walls)?;
+        let index = self.frames.len();
+        self.write_with(index, t, |path| write_vtu(path, p, fields, walls))
+    }
+
+    /// Writes file number `index` at time `t` with `write` and adds it to the series. The
+    /// number is the caller's, so that a series that skips frames (a surface series where a
+    /// frame has no interface) keeps the numbers of the particle frames it belongs to.
+    pub fn write_with(
+        &mut self,
+        index: usize,
+        t: f64,
+        write: impl FnOnce(&Path) -> io::Result<()>,
+    ) -> io::Result<()> {
+        let file = self.file_name(index);
+        write(&self.dir.join(&file))?;
         self.frames.push((t, file));
         self.write_pvd()
+    }
+
+    fn file_name(&self, index: usize) -> String {
+        format!("{}_{index:05}.{}", self.name, self.ext)
     }
 
     fn write_pvd(&self) -> io::Result<()> {
@@ -202,13 +227,26 @@ impl FrameSeries {
     /// checkpoint: the `.pvd` is rewritten to them, and the frame files numbered after them,
     /// written after the checkpoint by a run that then stopped, are removed.
     pub fn resume(dir: &Path, name: &str, frames: Vec<(f64, String)>) -> io::Result<Self> {
+        let next = frames.len();
+        Self::resume_files(dir, name, "vtu", frames, next)
+    }
+
+    /// [`FrameSeries::resume`] for a series of `ext` files whose numbers go on from `next`.
+    pub fn resume_files(
+        dir: &Path,
+        name: &str,
+        ext: &'static str,
+        frames: Vec<(f64, String)>,
+        next: usize,
+    ) -> io::Result<Self> {
         let series = Self {
             dir: dir.to_path_buf(),
             name: name.to_string(),
+            ext,
             frames,
         };
-        for k in series.frames.len().. {
-            let stale = dir.join(format!("{name}_{k:05}.vtu"));
+        for k in next.. {
+            let stale = dir.join(series.file_name(k));
             if !stale.exists() {
                 break;
             }

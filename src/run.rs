@@ -2,8 +2,10 @@
 
 use crate::case::{self, Case, CaseError, CaseFile};
 use crate::checkpoint::{self, CheckpointError, RunState};
+use crate::neighbors::Domain;
 use crate::output::{Cell, CsvWriter, FrameSeries};
 use crate::solver::{SimError, Simulation, StepInfo};
+use crate::surface_mesh::SurfaceMesh;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -44,6 +46,9 @@ pub struct RunSummary {
     pub diagnostics: PathBuf,
     /// The `.pvd` series, if frames were written.
     pub series: Option<PathBuf>,
+    /// The `.pvd` series of the reconstructed interface, if it was written
+    /// ([`crate::surface_mesh`]).
+    pub surfaces: Option<PathBuf>,
     /// Kinetic energy at the end.
     pub kinetic_energy: f64,
     /// Mean pressure near the centroid at the end.
@@ -229,12 +234,34 @@ pub fn run_simulation<const D: usize>(
     let checkpoint_path = opts.out_dir.join(checkpoint::FILE);
     let write_frames = opts.frames && case.vtk;
     let r_center = 0.5 * equivalent_radius(sim);
-    let frame = |sim: &mut Simulation<D>, series: &mut FrameSeries| -> std::io::Result<()> {
+    // The interface beside each frame: 2D runs with surface tension in free space (a periodic
+    // box's interface would need the fit to wrap; a 3D surface is not extracted yet).
+    let write_surfaces = write_frames
+        && case.surface
+        && D == 2
+        && case.model != case::ModelSpec::None
+        && matches!(case.domain, Domain::Free);
+    let surface_name = format!("{}_surface", case.name);
+    let frame = |sim: &mut Simulation<D>,
+                 series: &mut FrameSeries,
+                 surfaces: &mut FrameSeries|
+     -> std::io::Result<()> {
         sim.update_density();
-        series.write(sim.time, &sim.particles, &case.fields, sim.walls.as_ref())
+        let index = series.len();
+        series.write(sim.time, &sim.particles, &case.fields, sim.walls.as_ref())?;
+        if write_surfaces {
+            // A frame whose particles cannot be fitted (too few left, say) has no surface;
+            // the particle frame is what the run must keep.
+            if let Ok(Some(mesh)) =
+                SurfaceMesh::of_particles(&sim.particles.pos, &case.reconstruction)
+            {
+                surfaces.write_with(index, sim.time, |path| mesh.write_vtp(path))?;
+            }
+        }
+        Ok(())
     };
     // The frame schedule runs whether or not frames are written: checkpoints follow it.
-    let (mut csv, mut series, mut next_frame, mut frame_count) = if opts.resume {
+    let (mut csv, mut series, mut surfaces, mut next_frame, mut frame_count) = if opts.resume {
         let saved = checkpoint::read(&checkpoint_path, case)?;
         let run = saved.run.clone();
         saved.restore(sim);
@@ -244,20 +271,32 @@ pub fn run_simulation<const D: usize>(
                 sim.step_count, sim.time
             );
         }
+        // The surfaces are numbered after the particle frames they belong to.
+        let surface_frames: Vec<(f64, String)> = run
+            .frames
+            .iter()
+            .enumerate()
+            .map(|(k, (t, _))| (*t, format!("{surface_name}_{k:05}.vtp")))
+            .filter(|(_, f)| opts.out_dir.join(f).exists())
+            .collect();
+        let next = run.frames.len();
         (
             CsvWriter::resume(&diagnostics, run.diagnostics_bytes)?,
             FrameSeries::resume(&opts.out_dir, &case.name, run.frames)?,
+            FrameSeries::resume_files(&opts.out_dir, &surface_name, "vtp", surface_frames, next)?,
             run.next_frame,
             run.frame_count,
         )
     } else {
         let mut series = FrameSeries::new(&opts.out_dir, &case.name);
+        let mut surfaces = FrameSeries::of_files(&opts.out_dir, &surface_name, "vtp");
         if write_frames {
-            frame(sim, &mut series)?;
+            frame(sim, &mut series, &mut surfaces)?;
         }
         (
             CsvWriter::create(&diagnostics, &DIAGNOSTICS)?,
             series,
+            surfaces,
             case.output_every,
             1,
         )
@@ -303,7 +342,7 @@ pub fn run_simulation<const D: usize>(
         observe(sim, &info);
         if sim.time >= next_frame - eps {
             if write_frames {
-                frame(sim, &mut series)?;
+                frame(sim, &mut series, &mut surfaces)?;
             }
             next_frame += case.output_every;
             frame_count += 1;
@@ -344,6 +383,7 @@ pub fn run_simulation<const D: usize>(
         frames: series.len(),
         diagnostics,
         series: write_frames.then(|| series.pvd_path()),
+        surfaces: (!surfaces.is_empty()).then(|| surfaces.pvd_path()),
         kinetic_energy: sim.particles.kinetic_energy(),
         center_pressure: sim.center_pressure(r_center),
     })
