@@ -108,7 +108,7 @@ enum Command {
         #[arg(long)]
         png: Option<PathBuf>,
         /// Write the reconstructed interface here as VTK PolyData: the `C_rbf = 0.5` polylines
-        /// with the fit's normal and curvature at each vertex (2D).
+        /// (2D) or triangles (3D) with the fit's normal and curvature at each vertex.
         #[arg(long)]
         surface: Option<PathBuf>,
     },
@@ -201,9 +201,6 @@ fn execute(cli: Cli) -> Result<()> {
                 png: png.as_deref(),
                 surface: surface.as_deref(),
             };
-            if dim == 3 && surface.is_some() {
-                bail!("--surface: surfaces are written for 2D particle sets only (3D: not yet)");
-            }
             match dim {
                 2 => reconstruct_cmd::<2>(&pts, &params, &files),
                 _ => reconstruct_cmd::<3>(&pts, &params, &files),

@@ -234,11 +234,10 @@ pub fn run_simulation<const D: usize>(
     let checkpoint_path = opts.out_dir.join(checkpoint::FILE);
     let write_frames = opts.frames && case.vtk;
     let r_center = 0.5 * equivalent_radius(sim);
-    // The interface beside each frame: 2D runs with surface tension in free space (a periodic
-    // box's interface would need the fit to wrap; a 3D surface is not extracted yet).
+    // The interface beside each frame: runs with surface tension in free space (a periodic
+    // box's interface would need the fit to wrap).
     let write_surfaces = write_frames
         && case.surface
-        && D == 2
         && case.model != case::ModelSpec::None
         && matches!(case.domain, Domain::Free);
     let surface_name = format!("{}_surface", case.name);

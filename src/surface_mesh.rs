@@ -3,8 +3,9 @@
 //! which users of other codes rebuild afterwards from the particles with a separate tool.
 //!
 //! In 2D the surface is the polylines of `C_rbf = C_I` ([`Reconstruction::contour`]), traced on
-//! a grid of a quarter spacing, with the fit's outward normal and total curvature at every
-//! vertex. In 3D no surface is extracted yet: [`SurfaceMesh::of`] gives `None`.
+//! a grid of a quarter spacing; in 3D its triangles by marching tetrahedra
+//! ([`Reconstruction::surface`]) on a grid of half a spacing. Each vertex carries the fit's
+//! outward normal and total curvature.
 
 use crate::Vector;
 use crate::interface::{Reconstruction, ReconstructionParams, reconstruct};
@@ -19,13 +20,19 @@ use std::path::Path;
 /// interface length of `chi = "auto"`, gives about six vertices per spacing of interface.
 const GRID: f64 = 0.25;
 
+/// The 3D grid spacing, in particle spacings: half a spacing keeps a sphere's area within 1% at
+/// R/dx = 8 (`tests`) at an eighth of the samples of a quarter spacing.
+const GRID_3D: f64 = 0.5;
+
 /// Polylines of the interface with the fit's normal and curvature at each vertex.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SurfaceMesh {
     /// Vertices, `z = 0` in 2D.
     pub points: Vec<[f64; 3]>,
-    /// Each polyline's vertex indices; a closed line repeats its first vertex at the end.
+    /// Each polyline's vertex indices (2D); a closed line repeats its first vertex at the end.
     pub lines: Vec<Vec<usize>>,
+    /// Each triangle's vertex indices (3D), counter-clockwise seen from outside.
+    pub triangles: Vec<[usize; 3]>,
     /// The fit's outward unit normal at each vertex (zero where the fit has no gradient).
     pub normal: Vec<[f64; 3]>,
     /// The fit's total curvature at each vertex (`1/R` on a circle; NaN where it has none).
@@ -33,8 +40,25 @@ pub struct SurfaceMesh {
 }
 
 impl SurfaceMesh {
-    /// The interface of a reconstruction: in 2D its `C_rbf = C_I` polylines; `None` in 3D.
+    /// The interface of a reconstruction: its `C_rbf = C_I` polylines in 2D, triangles in 3D;
+    /// `None` in other dimensions.
     pub fn of<const D: usize>(rec: &Reconstruction<D>) -> Option<Self> {
+        if let Some(rec3) = (rec as &dyn Any).downcast_ref::<Reconstruction<3>>() {
+            let tri = rec3.surface(GRID_3D * rec3.params.spacing);
+            let mut mesh = Self {
+                triangles: tri.triangles,
+                ..Self::default()
+            };
+            for x in &tri.vertices {
+                let (n, kappa) = rec3
+                    .normal_and_curvature_at(x)
+                    .unwrap_or((Vector::<3>::zeros(), f64::NAN));
+                mesh.points.push([x[0], x[1], x[2]]);
+                mesh.normal.push([n[0], n[1], n[2]]);
+                mesh.curvature.push(kappa);
+            }
+            return Some(mesh);
+        }
         let rec2 = (rec as &dyn Any).downcast_ref::<Reconstruction<2>>()?;
         let contour = rec2.contour(GRID * rec2.params.spacing);
         let mut mesh = Self::default();
@@ -57,14 +81,11 @@ impl SurfaceMesh {
         Some(mesh)
     }
 
-    /// The interface of a particle set, reconstructed with `params`; `Ok(None)` in 3D.
+    /// The interface of a particle set, reconstructed with `params`.
     pub fn of_particles<const D: usize>(
         positions: &[Vector<D>],
         params: &ReconstructionParams,
     ) -> Result<Option<Self>, String> {
-        if D != 2 {
-            return Ok(None);
-        }
         let rec = reconstruct(positions, params).map_err(|e| e.to_string())?;
         Ok(Self::of(&rec))
     }
@@ -73,9 +94,10 @@ impl SurfaceMesh {
     pub fn write_vtp(&self, path: &Path) -> io::Result<()> {
         let mut s = String::new();
         let n_lines = self.lines.len();
+        let n_polys = self.triangles.len();
         let _ = writeln!(
             s,
-            "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData>\n<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{n_lines}\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">",
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData>\n<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{n_lines}\" NumberOfStrips=\"0\" NumberOfPolys=\"{n_polys}\">",
             self.points.len()
         );
         s.push_str("<PointData Scalars=\"curvature\" Normals=\"normal\">\n");
@@ -107,7 +129,16 @@ impl SurfaceMesh {
             end += line.len();
             let _ = writeln!(s, "{end}");
         }
-        s.push_str("</DataArray>\n</Lines>\n</Piece>\n</PolyData>\n</VTKFile>\n");
+        s.push_str("</DataArray>\n</Lines>\n<Polys>\n");
+        s.push_str("<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+        for t in &self.triangles {
+            let _ = writeln!(s, "{} {} {}", t[0], t[1], t[2]);
+        }
+        s.push_str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+        for k in 1..=self.triangles.len() {
+            let _ = writeln!(s, "{}", 3 * k);
+        }
+        s.push_str("</DataArray>\n</Polys>\n</Piece>\n</PolyData>\n</VTKFile>\n");
         write_atomically(path, s.as_bytes())
     }
 }
@@ -160,13 +191,67 @@ mod tests {
         assert!(worst_level < 0.02, "{worst_level}");
     }
 
+    /// A lattice ball's surface: closed, on its sphere, outward, its area within 2% of
+    /// `4 pi R^2` and its curvature near `2/R`.
     #[test]
-    fn three_dimensional_sets_have_no_surface_yet() {
-        let pts: Vec<Vector<3>> = (0..64)
-            .map(|k| Vector::<3>::new((k % 4) as f64, ((k / 4) % 4) as f64, (k / 16) as f64))
-            .collect();
-        let mesh = SurfaceMesh::of_particles(&pts, &ReconstructionParams::new(1.0)).unwrap();
-        assert!(mesh.is_none());
+    fn a_ball_gives_a_closed_surface_on_its_sphere() {
+        let (r, dx) = (6.0, 1.0);
+        let n = r as i64 + 1;
+        let mut pts = Vec::new();
+        for i in -n..n {
+            for j in -n..n {
+                for k in -n..n {
+                    let p = Vector::<3>::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * dx;
+                    if p.norm() < r {
+                        pts.push(p);
+                    }
+                }
+            }
+        }
+        let mesh = SurfaceMesh::of_particles(&pts, &ReconstructionParams::new(dx))
+            .unwrap()
+            .unwrap();
+        assert!(mesh.lines.is_empty());
+        let v = |i: usize| Vector::<3>::from(mesh.points[i]);
+        let mut area = 0.0;
+        let mut edges = std::collections::HashMap::new();
+        for t in &mesh.triangles {
+            let (a, b, c) = (v(t[0]), v(t[1]), v(t[2]));
+            let cross = (b - a).cross(&(c - a));
+            area += 0.5 * cross.norm();
+            assert!(cross.dot(&(a + b + c)) >= 0.0, "outward");
+            for (p, q) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                *edges.entry((p.min(q), p.max(q))).or_insert(0) += 1;
+            }
+        }
+        assert!(edges.values().all(|&k| k == 2), "closed");
+        // The volume-equivalent radius of the lattice ball; the fit's level set lies within a
+        // tenth of a spacing of it, and the triangles' area is that of the sphere through
+        // their vertices.
+        let req = (3.0 * pts.len() as f64 / (4.0 * std::f64::consts::PI)).cbrt();
+        let mean_r = mesh
+            .points
+            .iter()
+            .map(|p| Vector::<3>::from(*p).norm())
+            .sum::<f64>()
+            / mesh.points.len() as f64;
+        assert!((mean_r - req).abs() < 0.1 * dx, "{mean_r} against {req}");
+        let exact = 4.0 * std::f64::consts::PI * mean_r * mean_r;
+        assert!(
+            (area / exact - 1.0).abs() < 0.01,
+            "area {area} against {exact}"
+        );
+        for (k, p) in mesh.points.iter().enumerate() {
+            let x = Vector::<3>::from(*p);
+            assert!((x.norm() - req).abs() < 0.3 * dx, "{}", x.norm());
+            let nrm = Vector::<3>::from(mesh.normal[k]);
+            assert!(nrm.dot(&x.normalize()) > 0.95, "outward normal");
+        }
+        let mean = mesh.curvature.iter().sum::<f64>() / mesh.curvature.len() as f64;
+        assert!(
+            (mean * req / 2.0 - 1.0).abs() < 0.05,
+            "mean curvature {mean}"
+        );
     }
 
     #[test]
@@ -174,6 +259,7 @@ mod tests {
         let mesh = SurfaceMesh {
             points: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
             lines: vec![vec![0, 1, 2, 0]],
+            triangles: vec![[0, 1, 2]],
             normal: vec![[0.0, -1.0, 0.0]; 3],
             curvature: vec![1.0; 3],
         };
@@ -186,6 +272,10 @@ mod tests {
         assert!(text.contains("NumberOfLines=\"1\""));
         assert!(text.contains("0 1 2 0\n"));
         assert!(text.contains("Name=\"offsets\" format=\"ascii\">\n4\n"));
+        assert!(text.contains("NumberOfPolys=\"1\""));
+        assert!(text.contains(
+            "<Polys>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n0 1 2\n"
+        ));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -1,5 +1,5 @@
 //! The reconstructed interface beside the frames: a `.vtp` per frame in its own `.pvd` series,
-//! readable as VTK point data, on the drop's circle; and `reconstruct --surface`.
+//! readable as VTK point data, on the drop's circle; and `reconstruct --surface` in 2D and 3D.
 
 use meniscus::case;
 use meniscus::particle_files;
@@ -141,22 +141,45 @@ fn reconstruct_writes_the_surface_of_a_particle_set() {
 
     let ball = out.join("ball.csv");
     let mut csv = String::from("x,y,z\n");
-    for k in 0..64 {
-        csv.push_str(&format!("{},{},{}\n", k % 4, (k / 4) % 4, k / 16));
+    for i in -7i32..7 {
+        for j in -7i32..7 {
+            for k in -7i32..7 {
+                let (x, y, z) = (i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5);
+                if x * x + y * y + z * z < 36.0 {
+                    csv.push_str(&format!("{x},{y},{z}\n"));
+                }
+            }
+        }
     }
     std::fs::write(&ball, csv).unwrap();
+    let surface = out.join("ball.vtp");
     let done = Command::new(env!("CARGO_BIN_EXE_meniscus"))
         .args(["reconstruct", "--spacing", "1", "--particles"])
         .arg(&ball)
         .arg("--out")
         .arg(out.join("ball_out.csv"))
         .arg("--surface")
-        .arg(out.join("ball.vtp"))
+        .arg(&surface)
         .output()
         .unwrap();
-    let err = String::from_utf8_lossy(&done.stderr);
-    assert_eq!(done.status.code(), Some(1), "{err}");
-    assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert!(err.contains("--surface") && err.contains("2D"), "{err}");
-    assert!(!out.join("ball_out.csv").exists());
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let text = std::fs::read_to_string(&surface).unwrap();
+    let polys: usize = text
+        .split("NumberOfPolys=\"")
+        .nth(1)
+        .and_then(|t| t.split('"').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(polys > 500, "{polys} triangles");
+    let set = particle_files::read(&surface, &[]).unwrap();
+    assert_eq!(set.dim, 3);
+    for p in &set.points {
+        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        assert!((r - 6.0).abs() < 0.4, "r = {r}");
+    }
 }

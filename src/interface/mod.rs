@@ -14,6 +14,7 @@ pub mod components;
 pub mod contour;
 pub mod curvature;
 pub mod data_points;
+pub mod isosurface;
 pub mod local;
 pub mod noise;
 pub mod options;
@@ -28,6 +29,7 @@ pub use color::{C_INTERFACE, ColorSampler};
 pub use contour::{Contour, Polyline, marching_squares};
 pub use curvature::{EvalAt, normal_and_curvature, project_to_level};
 pub use data_points::Placement;
+pub use isosurface::{Triangulation, isosurface_near};
 pub use local::{LocalParams, PartitionOfUnity};
 pub use options::{ReconstructOptions, SolverChoice};
 pub use rbf::{CubicRbf, FieldEval, RhoChoice, eta_from_rho, rho_from_eta};
@@ -280,6 +282,28 @@ impl<const D: usize> Reconstruction<D> {
     /// `rho` in input units (the `smoothing` argument for scipy's `RBFInterpolator`).
     pub fn rho_input(&self) -> f64 {
         self.rho_scaled * self.params.spacing.powi(3)
+    }
+}
+
+impl Reconstruction<3> {
+    /// Marching tetrahedra of `C_rbf = C_I` on a grid of spacing `grid_spacing` (input units),
+    /// sampled within `h` of the band particles' evaluation points only
+    /// ([`isosurface::isosurface_near`]).
+    pub fn surface(&self, grid_spacing: f64) -> Triangulation {
+        let seeds: Vec<Vector<3>> = self
+            .eval_points
+            .iter()
+            .zip(&self.in_band)
+            .filter(|(_, b)| **b)
+            .map(|(p, _)| *p)
+            .collect();
+        isosurface::isosurface_near(
+            |x| self.fit.value(x),
+            &seeds,
+            grid_spacing,
+            self.params.h,
+            color::C_INTERFACE,
+        )
     }
 }
 
