@@ -102,6 +102,25 @@ fn no_surface_without_surface_tension_or_when_switched_off() {
     }
 }
 
+/// `meniscus reconstruct --particles input --spacing 1 --out out --surface surface`, which must
+/// succeed.
+fn reconstruct_with_surface(input: &Path, out: &Path, surface: &Path) {
+    let done = Command::new(env!("CARGO_BIN_EXE_meniscus"))
+        .args(["reconstruct", "--spacing", "1", "--particles"])
+        .arg(input)
+        .arg("--out")
+        .arg(out)
+        .arg("--surface")
+        .arg(surface)
+        .output()
+        .unwrap();
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+}
+
 #[test]
 fn reconstruct_writes_the_surface_of_a_particle_set() {
     let out = dir("cli");
@@ -118,20 +137,7 @@ fn reconstruct_writes_the_surface_of_a_particle_set() {
     let input = out.join("disc.csv");
     std::fs::write(&input, &csv).unwrap();
     let surface = out.join("disc.vtp");
-    let done = Command::new(env!("CARGO_BIN_EXE_meniscus"))
-        .args(["reconstruct", "--spacing", "1", "--particles"])
-        .arg(&input)
-        .arg("--out")
-        .arg(out.join("disc_out.csv"))
-        .arg("--surface")
-        .arg(&surface)
-        .output()
-        .unwrap();
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    reconstruct_with_surface(&input, &out.join("disc_out.csv"), &surface);
     let v = vertices(&surface);
     assert!(v.len() > 200);
     for p in &v {
@@ -153,20 +159,7 @@ fn reconstruct_writes_the_surface_of_a_particle_set() {
     }
     std::fs::write(&ball, csv).unwrap();
     let surface = out.join("ball.vtp");
-    let done = Command::new(env!("CARGO_BIN_EXE_meniscus"))
-        .args(["reconstruct", "--spacing", "1", "--particles"])
-        .arg(&ball)
-        .arg("--out")
-        .arg(out.join("ball_out.csv"))
-        .arg("--surface")
-        .arg(&surface)
-        .output()
-        .unwrap();
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    reconstruct_with_surface(&ball, &out.join("ball_out.csv"), &surface);
     let text = std::fs::read_to_string(&surface).unwrap();
     let polys: usize = text
         .split("NumberOfPolys=\"")

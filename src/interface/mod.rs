@@ -285,21 +285,27 @@ impl<const D: usize> Reconstruction<D> {
     }
 }
 
+impl<const D: usize> Reconstruction<D> {
+    /// The band particles' evaluation points: where the interface is, the seeds from which its
+    /// contour or surface is traced.
+    fn band_eval_points(&self) -> Vec<Vector<D>> {
+        self.eval_points
+            .iter()
+            .zip(&self.in_band)
+            .filter(|(_, b)| **b)
+            .map(|(p, _)| *p)
+            .collect()
+    }
+}
+
 impl Reconstruction<3> {
     /// Marching tetrahedra of `C_rbf = C_I` on a grid of spacing `grid_spacing` (input units),
     /// sampled within `h` of the band particles' evaluation points only
     /// ([`isosurface::isosurface_near`]).
     pub fn surface(&self, grid_spacing: f64) -> Triangulation {
-        let seeds: Vec<Vector<3>> = self
-            .eval_points
-            .iter()
-            .zip(&self.in_band)
-            .filter(|(_, b)| **b)
-            .map(|(p, _)| *p)
-            .collect();
         isosurface::isosurface_near(
             |x| self.fit.value(x),
-            &seeds,
+            &self.band_eval_points(),
             grid_spacing,
             self.params.h,
             color::C_INTERFACE,
@@ -312,13 +318,7 @@ impl Reconstruction<2> {
     /// `dx / 4`), visited within `2 h` of the band particles' evaluation points only
     /// ([`contour::colour_contour_near`]).
     pub fn contour(&self, grid_spacing: f64) -> Contour {
-        let seeds: Vec<Vector<2>> = self
-            .eval_points
-            .iter()
-            .zip(&self.in_band)
-            .filter(|(_, b)| **b)
-            .map(|(p, _)| *p)
-            .collect();
+        let seeds = self.band_eval_points();
         contour::colour_contour_near(|x| self.fit.value(x), &seeds, grid_spacing, self.params.h)
     }
 }
