@@ -124,6 +124,7 @@ enum StudyArg {
     Smoothing,
     Coalescence,
     Walls,
+    Sessile,
     All,
 }
 
@@ -423,12 +424,13 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
             StudyArg::Smoothing => "smoothing",
             StudyArg::Coalescence => "coalescence",
             StudyArg::Walls => "walls",
+            StudyArg::Sessile => "sessile",
             StudyArg::All => "all",
         },
         if quick { " --quick" } else { "" }
     );
     type Study = fn(&validate::ValidateOptions) -> std::io::Result<validate::StudyOutput>;
-    let studies: [(StudyArg, &str, Study); 8] = [
+    let studies: [(StudyArg, &str, Study); 9] = [
         (StudyArg::Square, "square", validate::square),
         (StudyArg::Laplace, "laplace", validate::laplace),
         (StudyArg::Currents, "currents", validate::currents),
@@ -437,6 +439,7 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
         (StudyArg::Smoothing, "smoothing", validate::smoothing),
         (StudyArg::Coalescence, "coalescence", validate::coalescence),
         (StudyArg::Walls, "walls", validate::walls),
+        (StudyArg::Sessile, "sessile", validate::sessile),
     ];
     for (kind, name, f) in studies {
         if study != StudyArg::All && study != kind {

@@ -1,5 +1,6 @@
 //! Running a case: the time loop with frames, diagnostics and a progress bar.
 
+use crate::Vector;
 use crate::case::{self, Case, CaseError, CaseFile};
 use crate::checkpoint::{self, CheckpointError, RunState};
 use crate::neighbors::Domain;
@@ -200,6 +201,33 @@ pub fn diagnostics_row<const D: usize>(
     ]
 }
 
+/// The reconstructed interface of the simulation's particles; beside walls, with the fluid's
+/// mirror particles as the surface-tension model sees it, cut back to the fluid's side.
+fn interface_mesh<const D: usize>(
+    sim: &Simulation<D>,
+    params: &crate::interface::ReconstructionParams,
+) -> Result<Option<SurfaceMesh>, String> {
+    let Some(walls) = &sim.walls else {
+        return SurfaceMesh::of_particles(&sim.particles.pos, params);
+    };
+    let mut all = sim.particles.pos.clone();
+    all.extend(crate::walls::wetting::mirror_particles(
+        walls,
+        &sim.particles.pos,
+        crate::kernel::Kernel::support(&sim.kernel),
+    ));
+    let mesh = SurfaceMesh::of_particles(&all, params)?;
+    Ok(mesh.map(|m| {
+        m.clipped(|p| {
+            let mut x = Vector::<D>::zeros();
+            for (k, c) in x.iter_mut().enumerate() {
+                *c = p[k];
+            }
+            walls.signed_distance(&x) >= 0.0
+        })
+    }))
+}
+
 /// Radius of the disc (ball) with the particles' total volume.
 pub fn equivalent_radius<const D: usize>(sim: &Simulation<D>) -> f64 {
     let v = sim.particles.len() as f64 * sim.particles.volume();
@@ -251,9 +279,7 @@ pub fn run_simulation<const D: usize>(
         if write_surfaces {
             // A frame whose particles cannot be fitted (too few left, say) has no surface;
             // the particle frame is what the run must keep.
-            if let Ok(Some(mesh)) =
-                SurfaceMesh::of_particles(&sim.particles.pos, &case.reconstruction)
-            {
+            if let Ok(Some(mesh)) = interface_mesh(sim, &case.reconstruction) {
                 surfaces.write_with(index, sim.time, |path| mesh.write_vtp(path))?;
             }
         }

@@ -16,7 +16,7 @@ use crate::viscosity::{
     solve_backward_euler,
 };
 use crate::voids::outer_surface;
-use crate::walls::{WallPairs, Walls, sums as wall_sums};
+use crate::walls::{WallPairs, Walls, sums as wall_sums, wetting};
 use std::f64::consts::PI;
 
 /// Coefficients of the time-step limits, or a fixed step.
@@ -296,13 +296,30 @@ impl<const D: usize> Simulation<D> {
         if let Some(walls) = self.walls.as_mut() {
             wp.rebuild(&self.particles.pos, walls, &self.kernel, &self.domain);
         }
-        self.surface_tension
-            .compute(&self.particles, &nl, &mut buf.force)
-            .map_err(|message| SimError::SurfaceTension {
-                message,
-                step: self.step_count,
-                time: self.time,
-            })?;
+        let force = match &self.walls {
+            Some(walls) => {
+                let support = self.kernel.support();
+                // Young's force over whole particle rows (see `wetting::contact_line_accel`).
+                let rows = (support / self.params.spacing).round().max(1.0);
+                wetting::surface_force_with_walls(
+                    self.surface_tension.as_mut(),
+                    &self.particles,
+                    &nl,
+                    walls,
+                    support,
+                    rows * self.params.spacing,
+                    &mut buf.force,
+                )
+            }
+            None => self
+                .surface_tension
+                .compute(&self.particles, &nl, &mut buf.force),
+        };
+        force.map_err(|message| SimError::SurfaceTension {
+            message,
+            step: self.step_count,
+            time: self.time,
+        })?;
         let op = ViscousOperator::new(
             self.params.viscous_form,
             self.params.viscosity,

@@ -90,6 +90,50 @@ impl SurfaceMesh {
         Ok(Self::of(&rec))
     }
 
+    /// The part of the mesh whose vertices `keep` accepts: a polyline is split where it leaves
+    /// the kept region, a triangle with a vertex outside it is dropped. With walls the interface
+    /// is reconstructed with the fluid's mirror particles, and this cuts their half away.
+    pub fn clipped(&self, keep: impl Fn(&[f64; 3]) -> bool) -> Self {
+        let mut out = Self::default();
+        let mut index = vec![usize::MAX; self.points.len()];
+        let mut take = |k: usize, out: &mut Self| {
+            if index[k] == usize::MAX {
+                index[k] = out.points.len();
+                out.points.push(self.points[k]);
+                out.normal.push(self.normal[k]);
+                out.curvature.push(self.curvature[k]);
+            }
+            index[k]
+        };
+        for line in &self.lines {
+            let mut run = Vec::new();
+            for &k in line {
+                if keep(&self.points[k]) {
+                    run.push(take(k, &mut out));
+                } else if !run.is_empty() {
+                    if run.len() > 1 {
+                        out.lines.push(std::mem::take(&mut run));
+                    }
+                    run.clear();
+                }
+            }
+            if run.len() > 1 {
+                out.lines.push(run);
+            }
+        }
+        for t in &self.triangles {
+            if t.iter().all(|&k| keep(&self.points[k])) {
+                let tri = [
+                    take(t[0], &mut out),
+                    take(t[1], &mut out),
+                    take(t[2], &mut out),
+                ];
+                out.triangles.push(tri);
+            }
+        }
+        out
+    }
+
     /// Writes the mesh as an ASCII VTK PolyData file, atomically.
     pub fn write_vtp(&self, path: &Path) -> io::Result<()> {
         let mut s = String::new();
@@ -163,6 +207,24 @@ mod tests {
 
     /// A lattice disc's surface is one closed polyline on the fit's level set, close to the
     /// circle, with outward normals and curvature near `1/R`.
+    #[test]
+    fn clipping_splits_lines_and_drops_triangles_outside() {
+        let mesh = SurfaceMesh {
+            points: (0..5)
+                .map(|k| [k as f64, if k == 2 { -1.0 } else { 1.0 }, 0.0])
+                .collect(),
+            lines: vec![vec![0, 1, 2, 3, 4]],
+            triangles: vec![[0, 1, 3], [1, 2, 3]],
+            normal: vec![[0.0, 1.0, 0.0]; 5],
+            curvature: (0..5).map(|k| k as f64).collect(),
+        };
+        let c = mesh.clipped(|p| p[1] >= 0.0);
+        assert_eq!(c.points.len(), 4);
+        assert_eq!(c.lines, vec![vec![0, 1], vec![2, 3]]);
+        assert_eq!(c.triangles, vec![[0, 1, 2]]);
+        assert_eq!(c.curvature, vec![0.0, 1.0, 3.0, 4.0]);
+    }
+
     #[test]
     fn a_disc_gives_one_closed_line_on_its_circle() {
         let (r, dx) = (10.0, 1.0);

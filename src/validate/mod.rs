@@ -15,6 +15,7 @@ pub mod mode2;
 pub mod modes;
 pub mod oscillation;
 pub mod report;
+pub mod sessile;
 pub mod smoothing;
 pub mod square;
 pub mod theory;
@@ -32,6 +33,7 @@ pub use oscillation::{
     OSC_U0_REF, OSC_VISCOSITY, OscillationSpec, OscillationTrace, oscillation, run_oscillation,
 };
 pub use report::write_summary;
+pub use sessile::sessile;
 pub use smoothing::smoothing;
 pub use square::square;
 pub use theory::{

@@ -21,11 +21,14 @@
 //! - the viscous term (explicit or implicit) sees a no-slip wall's boundary particles with the
 //!   fluid particle's velocity mirrored through the wall's surface (Morris, Fox & Zhu 1997),
 //!   which puts the zero of the velocity on that surface, half a spacing in front of the first
-//!   layer ([`sums::viscous_terms`]); a free-slip wall adds no viscous term (no shear stress).
+//!   layer ([`sums::viscous_terms`]); a free-slip wall adds no viscous term (no shear stress);
+//! - the surface-tension model sees the fluid with its mirror image through the walls, and the
+//!   contact line gets Young's force of the wall's contact angle ([`wetting`]).
 
 pub mod geometry;
 pub mod pairs;
 pub mod sums;
+pub mod wetting;
 
 pub use geometry::WallShape;
 pub use pairs::WallPairs;

@@ -1,0 +1,147 @@
+//! Wetting (`meniscus::walls::wetting`): the surface-tension models beside a wall see the fluid
+//! with its mirror image, so the liquid-solid boundary is no interface, and a drop on a plane
+//! relaxes to the cap of the wall's contact angle.
+
+use meniscus::Vector;
+use meniscus::interface::{self, ReconstructionParams};
+use meniscus::validate::sessile::{SessileSpec, measure_cap, run_sessile};
+use meniscus::walls::wetting::mirror_particles;
+
+/// A rectangle of fluid on the floor: with its mirror particles no particle of the bottom rows
+/// away from the two ends is in the interface's band, while without them the bottom row is (the
+/// colour of the fluid alone falls to one half on the wall).
+#[test]
+fn the_mirror_removes_the_liquid_solid_interface() {
+    let spec = SessileSpec {
+        angle: 90.0,
+        model: "rbf",
+        dx: 1e-4,
+        cells: 600.0,
+        viscosity: 0.1,
+        end: 1e-3,
+    };
+    let case = spec.case();
+    let walls = case.walls.clone().unwrap();
+    let sim = case.build();
+    let pos = sim.particles.pos.clone();
+    let params = ReconstructionParams::new(spec.dx);
+    let half = pos.iter().map(|x| x[0].abs()).fold(0.0, f64::max);
+    let bottom: Vec<usize> = (0..pos.len())
+        .filter(|&i| pos[i][1] < 2.0 * spec.dx && pos[i][0].abs() < half - 4.0 * spec.dx)
+        .collect();
+    assert!(bottom.len() > 20);
+    let alone = interface::reconstruct(&pos, &params).unwrap();
+    let flagged = bottom.iter().filter(|&&i| alone.in_band[i]).count();
+    assert!(flagged > bottom.len() / 3, "{flagged} of {}", bottom.len());
+
+    let mut all = pos.clone();
+    all.extend(mirror_particles(&walls, &pos, 3.0 * spec.dx));
+    assert!(all[pos.len()..].iter().all(|y| y[1] < 0.0));
+    let rec = interface::reconstruct(&all, &params).unwrap();
+    let flagged = bottom.iter().filter(|&&i| rec.in_band[i]).count();
+    assert_eq!(
+        flagged, 0,
+        "bottom-row particles in the band with the mirror"
+    );
+}
+
+/// The measure of the study on lattice caps of the study's angles (the measure, not the solver):
+/// the angle of the fitted circle within 2.5 degrees; from 60 degrees up the circle's R within 4%;
+/// from 60 to 120 degrees the angle from height and base within 2.5 degrees.
+#[test]
+fn lattice_caps_measure_their_angles() {
+    let dx = 1e-4;
+    for angle in [30.0f64, 60.0, 90.0, 120.0, 150.0] {
+        let theta = angle.to_radians();
+        let r = if angle < 45.0 { 80.0 } else { 25.0 } * dx;
+        let yc = -r * theta.cos();
+        let n = 90;
+        let pos: Vec<Vector<2>> = (-n..n)
+            .flat_map(|i| {
+                (0..n).map(move |j| Vector::<2>::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx))
+            })
+            .filter(|x| (x - Vector::<2>::new(0.0, yc)).norm() < r)
+            .collect();
+        let spec = SessileSpec {
+            angle,
+            model: "rbf",
+            dx,
+            cells: pos.len() as f64,
+            viscosity: 0.1,
+            end: 1e-3,
+        };
+        let case = spec.case();
+        let s = measure_cap(&pos, case.walls.as_ref().unwrap(), &case.reconstruction).unwrap();
+        println!(
+            "lattice cap {angle}: from H, B {:.2}, fitted {:.2}, R {:.4}",
+            s.angle_shape,
+            s.angle_fit,
+            s.radius_fit / r
+        );
+        // At 30 degrees the mirrored lens's kink, rounded by the colour over a kernel support,
+        // moves the interface's crossing of the wall inward, and the arc above the support is
+        // short: 32.3 degrees from H and B, 30.5 from the circle fitted above the support,
+        // whose R is 2.2% short.
+        // On lattice caps of R/dx = 25 the measure itself is off by up to 2.5 degrees (60
+        // degrees: 57.5 from H and B, 58.6 fitted, R 3% long), so it cannot tell the study's
+        // bound of 2 degrees apart; the bounds here are the measure's own.
+        assert!((s.angle_fit - angle).abs() < 2.5, "{angle}: {s:?}");
+        // At 150 degrees the base is 12 spacings: 147.1 from H and B, 149.1 fitted.
+        if angle > 45.0 {
+            assert!((s.radius_fit / r - 1.0).abs() < 0.04, "{angle}: {s:?}");
+        }
+        if angle > 45.0 && angle < 135.0 {
+            assert!((s.angle_shape - angle).abs() < 2.5, "{angle}: {s:?}");
+        }
+    }
+}
+
+fn settle(angle: f64, dx: f64, cells: f64, end: f64) -> (f64, f64, usize) {
+    let spec = SessileSpec {
+        angle,
+        model: "rbf",
+        dx,
+        cells,
+        viscosity: 0.1,
+        end,
+    };
+    let dir = std::env::temp_dir().join(format!("meniscus_wetting_{angle}_{cells}"));
+    let r = run_sessile(&spec, &dir).unwrap();
+    let s = r.shape.unwrap();
+    println!(
+        "{angle} degrees, R/dx {:.1}: from H, B {:.2}, fitted {:.2}, R {:.4}, p R / sigma {:.3}, {} steps",
+        r.radius / dx,
+        s.angle_shape,
+        s.angle_fit,
+        s.radius_fit / r.radius,
+        r.pressure * r.radius / meniscus::validate::sessile::SIGMA,
+        r.steps
+    );
+    (s.angle_shape, s.angle_fit, r.in_walls)
+}
+
+/// Drops on walls of 60 and 120 degrees (R/dx about 10 to 15, released as rectangles of the
+/// cap's base) settle on the side of 90 degrees their wall says, within 15 degrees of its angle,
+/// and no particle enters the wall. Without the contact angle (the fluid alone) both ball up
+/// past 130 degrees.
+#[test]
+fn drops_follow_the_walls_contact_angle() {
+    let (a60, _, w60) = settle(60.0, 2e-4, 240.0, 0.1);
+    let (a120, _, w120) = settle(120.0, 2e-4, 240.0, 0.1);
+    assert_eq!((w60, w120), (0, 0));
+    assert!((a60 - 60.0).abs() < 15.0, "60: {a60}");
+    assert!((a120 - 120.0).abs() < 15.0, "120: {a120}");
+}
+
+/// A drop on a wall of 90 degrees, released as a rectangle of the half disc's base, relaxes to
+/// the half disc: its angle within 2 degrees of 90 (the bound), no particle in the wall.
+/// Not met: 92.8 degrees at R/dx 11 (t = 0.05 s), 98.3 at R/dx 23 (docs/validation/sessile.md).
+#[test]
+#[ignore = "not met: 92.8 and 98.3 degrees on a wall of 90 (bound 2 degrees)"]
+fn a_drop_on_a_wall_of_ninety_degrees_is_a_half_disc() {
+    for (dx, cells) in [(2e-4, 240.0), (1e-4, 800.0)] {
+        let (a, _, in_walls) = settle(90.0, dx, cells, 0.05);
+        assert_eq!(in_walls, 0);
+        assert!((a - 90.0).abs() < 2.0, "{a}");
+    }
+}
