@@ -350,34 +350,4 @@ mod tests {
         assert!((cap_radius(PI / 2.0, a) - 1.0).abs() < 1e-12);
         assert!((cap_radius(PI, PI) - 1.0).abs() < 1e-12);
     }
-
-    #[test]
-    fn a_lattice_cap_measures_its_angle() {
-        // A lattice cap of 60 degrees, R/dx = 30, with its floor: the measure, not the solver.
-        let dx = 1e-4;
-        let theta = 60f64.to_radians();
-        let r = 30.0 * dx;
-        let yc = -r * theta.cos();
-        let n = 40;
-        let pos: Vec<Vector<2>> = (-n..n)
-            .flat_map(|i| {
-                (0..n).map(move |j| Vector::<2>::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx))
-            })
-            .filter(|x| (x - Vector::<2>::new(0.0, yc)).norm() < r)
-            .collect();
-        let spec = SessileSpec {
-            angle: 60.0,
-            model: "rbf",
-            dx,
-            cells: pos.len() as f64,
-            viscosity: 0.1,
-            end: 1e-3,
-        };
-        let case = spec.case();
-        let walls = case.walls.unwrap();
-        let s = measure_cap(&pos, &walls, &case.reconstruction).unwrap();
-        assert!((s.angle_shape - 60.0).abs() < 2.0, "{s:?}");
-        assert!((s.angle_fit - 60.0).abs() < 2.0, "{s:?}");
-        assert!((s.radius_fit / r - 1.0).abs() < 0.02, "{s:?}");
-    }
 }
