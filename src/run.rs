@@ -202,7 +202,7 @@ pub fn diagnostics_row<const D: usize>(
 }
 
 /// The reconstructed interface of the simulation's particles; beside walls, with the fluid's
-/// mirror particles as the surface-tension model sees it, cut back to the fluid's side.
+/// images in the walls as the surface-tension model sees it, cut back to the fluid's side.
 fn interface_mesh<const D: usize>(
     sim: &Simulation<D>,
     params: &crate::interface::ReconstructionParams,
@@ -211,9 +211,11 @@ fn interface_mesh<const D: usize>(
         return SurfaceMesh::of_particles(&sim.particles.pos, params);
     };
     let mut all = sim.particles.pos.clone();
-    all.extend(crate::walls::wetting::mirror_particles(
+    all.extend(crate::walls::wetting::wetting_images(
         walls,
         &sim.particles.pos,
+        &sim.kernel,
+        sim.particles.volume(),
         crate::kernel::Kernel::support(&sim.kernel),
     ));
     let mesh = SurfaceMesh::of_particles(&all, params)?;

@@ -297,20 +297,15 @@ impl<const D: usize> Simulation<D> {
             wp.rebuild(&self.particles.pos, walls, &self.kernel, &self.domain);
         }
         let force = match &self.walls {
-            Some(walls) => {
-                let support = self.kernel.support();
-                // Young's force over whole particle rows (see `wetting::contact_line_accel`).
-                let rows = (support / self.params.spacing).round().max(1.0);
-                wetting::surface_force_with_walls(
-                    self.surface_tension.as_mut(),
-                    &self.particles,
-                    &nl,
-                    walls,
-                    support,
-                    rows * self.params.spacing,
-                    &mut buf.force,
-                )
-            }
+            Some(walls) => wetting::surface_force_with_walls(
+                self.surface_tension.as_mut(),
+                &self.particles,
+                &nl,
+                walls,
+                &self.kernel,
+                self.kernel.support(),
+                &mut buf.force,
+            ),
             None => self
                 .surface_tension
                 .compute(&self.particles, &nl, &mut buf.force),

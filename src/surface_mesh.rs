@@ -92,7 +92,7 @@ impl SurfaceMesh {
 
     /// The part of the mesh whose vertices `keep` accepts: a polyline is split where it leaves
     /// the kept region, a triangle with a vertex outside it is dropped. With walls the interface
-    /// is reconstructed with the fluid's mirror particles, and this cuts their half away.
+    /// is reconstructed with the fluid's images in the walls, and this cuts their half away.
     pub fn clipped(&self, keep: impl Fn(&[f64; 3]) -> bool) -> Self {
         let mut out = Self::default();
         let mut index = vec![usize::MAX; self.points.len()];

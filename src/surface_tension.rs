@@ -19,22 +19,18 @@ pub struct SurfaceForce<const D: usize> {
     /// The pressure jump `chi sigma kappa_i` whose share the force applies at each particle (zero
     /// outside the band): with `|grad C_sph|` the acceleration is `jump |grad C_sph| / rho`.
     pub jump: Vec<f64>,
-    /// The gradient of the model's colour `grad C_sph` at each particle (zero where the model
-    /// computes none), for the contact line's force beside walls.
-    pub colour_gradient: Vec<Vector<D>>,
     /// The one-phase correction `chi` the force was made with.
     pub chi: f64,
 }
 
 impl<const D: usize> SurfaceForce<D> {
     /// Keeps the first `n` particles' values: a force computed on a set with extra particles
-    /// (the walls' mirror particles) cut back to the fluid.
+    /// (the walls' images, [`crate::walls::wetting`]) cut back to the fluid.
     pub fn truncate(&mut self, n: usize) {
         self.accel.truncate(n);
         self.curvature.truncate(n);
         self.normal.truncate(n);
         self.jump.truncate(n);
-        self.colour_gradient.truncate(n);
     }
 }
 
@@ -70,7 +66,7 @@ impl<const D: usize> SurfaceTension<D> for NoSurfaceTension {
     ) -> Result<(), String> {
         let n = particles.len();
         out.chi = 0.0;
-        for v in [&mut out.accel, &mut out.normal, &mut out.colour_gradient] {
+        for v in [&mut out.accel, &mut out.normal] {
             v.clear();
             v.resize(n, Vector::<D>::zeros());
         }
@@ -125,7 +121,6 @@ fn csf<const D: usize>(
     curvature: Vec<f64>,
     normal: Vec<Vector<D>>,
     weights: &[f64],
-    colour_gradient: Vec<Vector<D>>,
 ) -> SurfaceForce<D> {
     let jump: Vec<f64> = curvature
         .iter()
@@ -143,7 +138,6 @@ fn csf<const D: usize>(
         curvature,
         normal,
         jump,
-        colour_gradient,
         chi,
     }
 }
@@ -244,7 +238,6 @@ impl<const D: usize> SurfaceTension<D> for RbfCsf {
             rec.kappa,
             rec.normal,
             &weights,
-            rec.grad_c_sph,
         );
         Ok(())
     }
@@ -324,15 +317,7 @@ impl<const D: usize> SurfaceTension<D> for MorrisCsf {
                 }
             })
             .collect();
-        *out = csf(
-            self.sigma,
-            chi,
-            particles.rho0,
-            kappa,
-            normal,
-            &weights,
-            grads,
-        );
+        *out = csf(self.sigma, chi, particles.rho0, kappa, normal, &weights);
         Ok(())
     }
     fn sigma(&self) -> f64 {

@@ -1,25 +1,20 @@
 //! Wetting (`meniscus::walls::wetting`): the surface-tension models beside a wall see the fluid
-//! with its mirror image, so the liquid-solid boundary is no interface, and a drop on a plane
-//! relaxes to the cap of the wall's contact angle.
+//! with its images in the wall, so the liquid-solid boundary is no interface, and a drop on a
+//! plane relaxes to the cap of the wall's contact angle.
 
 use meniscus::Vector;
 use meniscus::interface::{self, ReconstructionParams};
+use meniscus::kernel::{AnyKernel, Kernel};
 use meniscus::validate::sessile::{SessileSpec, measure_cap, run_sessile};
-use meniscus::walls::wetting::mirror_particles;
+use meniscus::walls::Slip;
+use meniscus::walls::wetting::{mirror_particles, wetting_images};
 
-/// A rectangle of fluid on the floor: with its mirror particles no particle of the bottom rows
-/// away from the two ends is in the interface's band, while without them the bottom row is (the
-/// colour of the fluid alone falls to one half on the wall).
+/// A rectangle of fluid on the floor: with its mirror particles, and with the images the models
+/// see, no particle of the bottom rows away from the two ends is in the interface's band, while
+/// without them the bottom row is (the colour of the fluid alone falls to one half on the wall).
 #[test]
 fn the_mirror_removes_the_liquid_solid_interface() {
-    let spec = SessileSpec {
-        angle: 90.0,
-        model: "rbf",
-        dx: 1e-4,
-        cells: 600.0,
-        viscosity: 0.1,
-        end: 1e-3,
-    };
+    let spec = SessileSpec::new(60.0, "rbf", 1e-4, 600.0, 1e-3);
     let case = spec.case();
     let walls = case.walls.clone().unwrap();
     let sim = case.build();
@@ -34,15 +29,23 @@ fn the_mirror_removes_the_liquid_solid_interface() {
     let flagged = bottom.iter().filter(|&&i| alone.in_band[i]).count();
     assert!(flagged > bottom.len() / 3, "{flagged} of {}", bottom.len());
 
-    let mut all = pos.clone();
-    all.extend(mirror_particles(&walls, &pos, 3.0 * spec.dx));
-    assert!(all[pos.len()..].iter().all(|y| y[1] < 0.0));
-    let rec = interface::reconstruct(&all, &params).unwrap();
-    let flagged = bottom.iter().filter(|&&i| rec.in_band[i]).count();
-    assert_eq!(
-        flagged, 0,
-        "bottom-row particles in the band with the mirror"
-    );
+    let kernel = AnyKernel::new(params.kernel, params.h, 2);
+    let support = kernel.support();
+    let images = [
+        mirror_particles(&walls, &pos, support),
+        wetting_images(&walls, &pos, &kernel, spec.dx * spec.dx, support),
+    ];
+    for (name, extra) in ["mirror", "images"].iter().zip(images) {
+        assert!(extra.iter().all(|y| y[1] < 0.0 && y[1] > -support));
+        let mut all = pos.clone();
+        all.extend(extra);
+        let rec = interface::reconstruct(&all, &params).unwrap();
+        let flagged = bottom.iter().filter(|&&i| rec.in_band[i]).count();
+        assert_eq!(
+            flagged, 0,
+            "bottom-row particles in the band with the {name}"
+        );
+    }
 }
 
 /// The measure of the study on lattice caps of the study's angles (the measure, not the solver):
@@ -62,14 +65,7 @@ fn lattice_caps_measure_their_angles() {
             })
             .filter(|x| (x - Vector::<2>::new(0.0, yc)).norm() < r)
             .collect();
-        let spec = SessileSpec {
-            angle,
-            model: "rbf",
-            dx,
-            cells: pos.len() as f64,
-            viscosity: 0.1,
-            end: 1e-3,
-        };
+        let spec = SessileSpec::new(angle, "rbf", dx, pos.len() as f64, 1e-3);
         let case = spec.case();
         let s = measure_cap(&pos, case.walls.as_ref().unwrap(), &case.reconstruction).unwrap();
         println!(
@@ -96,21 +92,20 @@ fn lattice_caps_measure_their_angles() {
     }
 }
 
-fn settle(angle: f64, dx: f64, cells: f64, end: f64) -> (f64, f64, usize) {
-    let spec = SessileSpec {
-        angle,
-        model: "rbf",
-        dx,
-        cells,
-        viscosity: 0.1,
-        end,
-    };
-    let dir = std::env::temp_dir().join(format!("meniscus_wetting_{angle}_{cells}"));
+/// The final (from H and B, fitted) angles and the most particles in the wall of `spec`'s run.
+fn settle(spec: SessileSpec) -> (f64, f64, usize) {
+    let dir = std::env::temp_dir().join(format!(
+        "meniscus_wetting_{}_{}_{}_{:?}",
+        spec.angle, spec.released_as, spec.cells, spec.slip
+    ));
     let r = run_sessile(&spec, &dir).unwrap();
     let s = r.shape.unwrap();
     println!(
-        "{angle} degrees, R/dx {:.1}: from H, B {:.2}, fitted {:.2}, R {:.4}, p R / sigma {:.3}, {} steps",
-        r.radius / dx,
+        "{} degrees (released as {}, {:?}), R/dx {:.1}: from H, B {:.2}, fitted {:.2}, R {:.4}, p R / sigma {:.3}, {} steps",
+        spec.angle,
+        spec.released_as,
+        spec.slip,
+        r.radius / spec.dx,
         s.angle_shape,
         s.angle_fit,
         s.radius_fit / r.radius,
@@ -120,27 +115,43 @@ fn settle(angle: f64, dx: f64, cells: f64, end: f64) -> (f64, f64, usize) {
     (s.angle_shape, s.angle_fit, r.in_walls)
 }
 
-/// Drops on walls of 60 and 120 degrees (R/dx about 10 to 15, released as rectangles of the
-/// cap's base) settle on the side of 90 degrees their wall says, within 15 degrees of its angle,
-/// and no particle enters the wall. Without the contact angle (the fluid alone) both ball up
-/// past 130 degrees.
+/// Drops on no-slip walls of 60 and 120 degrees (R/dx 20 and 10), released as rectangles of
+/// the cap's base, settle within 3 degrees of the wall's angle by their height and base, and no
+/// particle enters the wall. Measured 59.8 and 119.0; the measure itself reads lattice caps of
+/// this size up to 2 degrees off (`lattice_caps_measure_their_angles`), so the bound is the
+/// measure's error and one degree.
 #[test]
-fn drops_follow_the_walls_contact_angle() {
-    let (a60, _, w60) = settle(60.0, 2e-4, 240.0, 0.1);
-    let (a120, _, w120) = settle(120.0, 2e-4, 240.0, 0.1);
+fn drops_settle_at_the_walls_contact_angle() {
+    let (a60, _, w60) = settle(SessileSpec::new(60.0, "rbf", 2e-4, 240.0, 0.1));
+    let (a120, _, w120) = settle(SessileSpec::new(120.0, "rbf", 2e-4, 240.0, 0.1));
     assert_eq!((w60, w120), (0, 0));
-    assert!((a60 - 60.0).abs() < 15.0, "60: {a60}");
-    assert!((a120 - 120.0).abs() < 15.0, "120: {a120}");
+    assert!((a60 - 60.0).abs() < 3.0, "60: {a60}");
+    assert!((a120 - 120.0).abs() < 3.0, "120: {a120}");
 }
 
-/// A drop on a wall of 90 degrees, released as a rectangle of the half disc's base, relaxes to
-/// the half disc: its angle within 2 degrees of 90 (the bound), no particle in the wall.
-/// Not met: 92.8 degrees at R/dx 11 (t = 0.05 s), 98.3 at R/dx 23 (docs/validation/sessile.md).
+/// The contact line moves to the wall's angle: a drop released as the half disc's rectangle on a
+/// free-slip wall of 60 degrees spreads from 90 degrees to within 4 degrees of 60 in 0.1 s
+/// (measured 57.3), no particle in the wall.
 #[test]
-#[ignore = "not met: 92.8 and 98.3 degrees on a wall of 90 (bound 2 degrees)"]
+fn a_released_drop_spreads_to_the_walls_angle() {
+    let spec = SessileSpec {
+        released_as: 90.0,
+        slip: Slip::FreeSlip,
+        ..SessileSpec::new(60.0, "rbf", 2e-4, 240.0, 0.1)
+    };
+    let (a, _, in_walls) = settle(spec);
+    assert_eq!(in_walls, 0);
+    assert!((a - 60.0).abs() < 4.0, "{a}");
+}
+
+/// A drop on a no-slip wall of 90 degrees, released as a rectangle of the half disc's base,
+/// relaxes to the half disc: its angle within 2 degrees of 90 (the bound), no particle in
+/// the wall. Not met at R/dx 23: 91.8 degrees at R/dx 12, 92.6 at R/dx 23 (t = 0.05 s).
+#[test]
+#[ignore = "not met: 92.6 degrees at R/dx 23 on a wall of 90 (bound 2 degrees)"]
 fn a_drop_on_a_wall_of_ninety_degrees_is_a_half_disc() {
     for (dx, cells) in [(2e-4, 240.0), (1e-4, 800.0)] {
-        let (a, _, in_walls) = settle(90.0, dx, cells, 0.05);
+        let (a, _, in_walls) = settle(SessileSpec::new(90.0, "rbf", dx, cells, 0.05));
         assert_eq!(in_walls, 0);
         assert!((a - 90.0).abs() < 2.0, "{a}");
     }

@@ -10,7 +10,7 @@ use crate::interface::{self, ReconstructionParams};
 use crate::kernel::{AnyKernel, Kernel};
 use crate::plot::{self, Series};
 use crate::run::run;
-use crate::walls::{Walls, wetting};
+use crate::walls::{Slip, Walls, wetting};
 use std::fmt::Write as _;
 
 /// One sessile-drop run.
@@ -28,6 +28,11 @@ pub struct SessileSpec {
     pub viscosity: f64,
     /// Simulated time, s.
     pub end: f64,
+    /// The angle, degrees, of the cap whose base the released rectangle has: `angle` for a drop
+    /// released near its equilibrium, another to see the contact line move.
+    pub released_as: f64,
+    /// The plane's tangential condition.
+    pub slip: Slip,
 }
 
 /// `sigma` and `rho` of the study.
@@ -41,12 +46,25 @@ pub fn cap_radius(theta: f64, area: f64) -> f64 {
 }
 
 impl SessileSpec {
-    /// The case: a rectangle of the cap's base and area on the plane `y = 0`, with
-    /// the contact angle `angle`, no-slip, implicit viscosity. On a free-slip plane any imbalance
-    /// of the contact line's forces moves the whole drop: measured, a drop of 60 degrees slides off
-    /// its plane's end and one of 150 degrees lifts off it.
+    /// The spec of a drop released near its equilibrium (as the cap of `angle`) on a no-slip
+    /// plane.
+    pub fn new(angle: f64, model: &'static str, dx: f64, cells: f64, end: f64) -> Self {
+        Self {
+            angle,
+            model,
+            dx,
+            cells,
+            viscosity: 0.1,
+            end,
+            released_as: angle,
+            slip: Slip::NoSlip,
+        }
+    }
+
+    /// The case: a rectangle of the base of the cap of `released_as` and the drop's area on the
+    /// plane `y = 0`, with the contact angle `angle`, implicit viscosity.
     pub fn case(&self) -> Case<2> {
-        let theta = self.angle.to_radians();
+        let theta = self.released_as.to_radians();
         let area = self.cells * self.dx * self.dx;
         let r = cap_radius(theta, area);
         let base = 2.0 * r * theta.sin();
@@ -70,7 +88,7 @@ point = [0.0, 0.0]
 normal = [0.0, 1.0]
 min = [{lo:e}, {bottom:e}]
 max = [{half:e}, 0.0]
-slip = "no_slip"
+slip = "{slip}"
 contact_angle = {angle:e}
 [surface_tension]
 model = "{model}"
@@ -87,6 +105,10 @@ max_dt = {max_dt:e}
             bottom = -10.0 * self.dx,
             angle = self.angle,
             model = self.model,
+            slip = match self.slip {
+                Slip::NoSlip => "no_slip",
+                Slip::FreeSlip => "free_slip",
+            },
             end = self.end,
             max_dt = self.end / 100.0,
         );
@@ -115,7 +137,7 @@ pub struct CapShape {
 }
 
 /// The cap of the particles `pos` on the plane `y = 0` of `walls`: the interface is
-/// reconstructed with the fluid's mirror particles, as the surface-tension model sees it.
+/// reconstructed with the fluid's mirror particles, a measure that does not know the wall's angle.
 pub fn measure_cap(
     pos: &[Vector<2>],
     walls: &Walls<2>,
@@ -268,12 +290,8 @@ pub fn sessile(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         let mut points = Vec::new();
         for angle in ANGLES {
             let spec = SessileSpec {
-                angle,
-                model,
-                dx,
-                cells,
                 viscosity,
-                end,
+                ..SessileSpec::new(angle, model, dx, cells, end)
             };
             let r = match run_sessile(&spec, &runs) {
                 Ok(r) => r,

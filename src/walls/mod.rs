@@ -22,8 +22,8 @@
 //!   fluid particle's velocity mirrored through the wall's surface (Morris, Fox & Zhu 1997),
 //!   which puts the zero of the velocity on that surface, half a spacing in front of the first
 //!   layer ([`sums::viscous_terms`]); a free-slip wall adds no viscous term (no shear stress);
-//! - the surface-tension model sees the fluid with its mirror image through the walls, and the
-//!   contact line gets Young's force of the wall's contact angle ([`wetting`]).
+//! - the surface-tension model sees the fluid with its images in the walls, which continue the
+//!   liquid through each wall and its interface at the wall's contact angle ([`wetting`]).
 
 pub mod geometry;
 pub mod pairs;

@@ -1,27 +1,22 @@
 //! Wetting: the surface-tension models beside solid walls, and the contact angle.
 //!
-//! Two parts, each with its reason:
-//!
-//! - **Mirror particles.** The colour of the fluid alone falls to one half on the wall's surface,
-//!   so a model that sees only the fluid takes the liquid-solid boundary for an interface and
-//!   pulls the drop off the wall (a drop on a plane balls up, towards 180 degrees). The models
-//!   therefore see the fluid together with its mirror image through each wall's surface within
-//!   the kernel support ([`mirror_particles`]): the liquid-solid boundary is then no interface,
-//!   and the liquid-gas interface continues through the wall as its mirror image. Where it meets
-//!   the wall at `theta_d` the mirrored set has a kink, whose curvature pulls the contact line
-//!   inward along the wall with `sigma cos(theta_d)` per unit length of contact line: the pull of
-//!   the liquid-gas interface on the contact line, so that the mirror alone is a wall of 90
-//!   degrees.
-//! - **Young's force.** The solid's own share, `sigma_sg - sigma_sl = sigma cos(theta)` per unit
-//!   length of contact line along the wall, outward ([`add_contact_line_force`]), makes the balance
-//!   at the contact line Young's, `cos(theta_d) = cos(theta)`. It is spread over the contact line
-//!   by the colour gradient's tangential part and a weight in the distance to the wall that
-//!   integrates to one, so that its total does not depend on the resolution or on the angle at
-//!   which the interface meets the wall.
+//! The colour of the fluid alone falls to one half on a wall's surface, so a model that sees only
+//! the fluid takes the liquid-solid boundary for an interface and pulls the drop off the wall (a
+//! drop on a plane balls up, towards 180 degrees). The models therefore see the fluid together
+//! with images in the walls' solid ([`wetting_images`]): the boundary particles that the liquid,
+//! continued through the wall, covers. Away from the contact line the continuation is the mirror
+//! image, so the liquid-solid boundary is no interface. Near it the continuation is the fluid
+//! reflected through the plane that holds the contact line and the interface's normal at the
+//! wall's angle ([`ContactPoint`]): an interface meeting the wall at that angle continues through
+//! it as itself, with no kink, and one meeting it at another angle has a kink whose curvature turns
+//! the contact line towards the wall's angle. The angle is then a property of the fitted
+//! interface's shape, not of an added force, so the equilibrium does not depend on how the model
+//! rounds a kink, and both models (`rbf` and `morris`) see the same continuation.
 
 use super::Walls;
 use crate::Vector;
-use crate::neighbors::NeighborList;
+use crate::kernel::{AnyKernel, Kernel};
+use crate::neighbors::{CellGrid, NeighborList};
 use crate::particles::Particles;
 use crate::surface_tension::{SurfaceForce, SurfaceTension};
 use rayon::prelude::*;
@@ -60,120 +55,259 @@ pub fn mirror_particles<const D: usize>(
     images.into_iter().flatten().collect()
 }
 
-/// The weight in the distance `d` to the wall that spreads the contact line's force over the
-/// fluid: `2 (L - d) / L^2` within `L` of the wall, which integrates to one over `d > 0` and
-/// whose midpoint sum over particle rows a spacing apart is one too when `L` is a whole number of
-/// spacings.
-fn contact_weight(d: f64, width: f64) -> f64 {
-    if (0.0..width).contains(&d) {
-        2.0 * (width - d) / (width * width)
-    } else {
-        0.0
+/// Where the liquid-gas interface meets a wall, and the reflection that continues it through the
+/// wall at the wall's contact angle.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactPoint<const D: usize> {
+    /// The point on the wall's surface where the interface (the colour's half level) meets it.
+    pub point: Vector<D>,
+    /// The interface's outward normal at the wall's angle, `n_w cos(theta) + t sin(theta)`, with
+    /// `n_w` the wall's normal (into the fluid) and `t` the direction along the wall out of the
+    /// liquid.
+    pub normal: Vector<D>,
+    /// The normal of the plane of reflection: the interface's tangent at the wall's angle,
+    /// `n_w sin(theta) - t cos(theta)`. The plane holds `point` and `normal`.
+    pub tangent: Vector<D>,
+}
+
+impl<const D: usize> ContactPoint<D> {
+    /// `x` reflected through the plane through the contact point normal to `tangent`: an
+    /// interface that meets the wall at the wall's angle continues through it as itself (a
+    /// circular cap as its own circle), one at another angle with a kink of twice the
+    /// difference.
+    pub fn reflect(&self, x: &Vector<D>) -> Vector<D> {
+        x - self.tangent * (2.0 * (x - self.point).dot(&self.tangent))
     }
 }
 
-/// Young's force at the contact line (the module's second part), added to `force`: on every
-/// band particle (one with a normal) within `width` of a wall, the acceleration
-/// `chi sigma cos(theta) w(d_i) t_i / rho`, with `t_i` the tangential part of `-grad C` at the
-/// particle (along the wall, out of the liquid), `d_i` its distance to the nearest wall, `theta`
-/// that wall's contact angle and `w` of width `width`. Across the contact line
-/// `int |dC/dt| dt` is one whatever the angle of the interface, so the force per unit length of
-/// contact line is `sigma cos(theta)`; `chi` is the one-phase correction of the CSF force, since
-/// the fluid carries only its own side of the colour's gradient.
-///
-/// The part of that acceleration along the particle's normal also enters its jump (`-chi sigma
-/// cos(theta) w |n_t|^2`, `n_t` the normal's tangential part), so that the surface pressure of
-/// the projection balances it as it balances the curvature's force. Without that, the force on
-/// the contact line's free-surface particles, where the pressure is held, meets nothing that
-/// holds it: a drop of 60 degrees sheds single particles along the wall from its contact lines.
-pub fn add_contact_line_force<const D: usize>(
-    walls: &Walls<D>,
-    pos: &[Vector<D>],
-    sigma: f64,
-    rho: f64,
-    width: f64,
-    force: &mut SurfaceForce<D>,
-) {
-    let chi = force.chi;
-    let SurfaceForce {
-        accel,
-        jump,
-        normal,
-        colour_gradient,
-        ..
-    } = force;
-    accel
-        .par_iter_mut()
-        .zip(jump.par_iter_mut())
-        .zip(
-            pos.par_iter()
-                .zip(normal.par_iter().zip(colour_gradient.par_iter())),
-        )
-        .for_each(|((a, j), (x, (nrm, g)))| {
-            if nrm.norm_squared() < 0.25 {
-                return;
-            }
-            let nearest = walls
-                .walls
-                .iter()
-                .map(|w| (w.shape.signed_distance(x), w))
-                .min_by(|a, b| a.0.total_cmp(&b.0));
-            let Some((d, wall)) = nearest else {
-                return;
-            };
-            let weight = contact_weight(d, width);
-            let cos = wall.contact_angle.cos();
-            if weight == 0.0 || cos.abs() < 1e-12 {
-                return;
-            }
-            let nw = wall.shape.normal(x);
-            let t = -g + nw * g.dot(&nw);
-            let nt = nrm - nw * nrm.dot(&nw);
-            let scale = chi * sigma * cos * weight;
-            *a += t * (scale / rho);
-            *j -= scale * nt.norm_squared();
-        });
+/// The smallest tangential part of the interface's normal, `sin(theta_d)`, at which a particle's
+/// interface is extended to the wall for a contact point: nearer to a film along the wall the
+/// crossing is ill-conditioned.
+const MIN_CROSSING_SINE: f64 = 0.3;
+
+/// The colour `C = sum_j V W(x - x_j)` of the fluid and its mirror images, and its gradient,
+/// anywhere.
+struct Colour<'a, const D: usize> {
+    points: Vec<Vector<D>>,
+    grid: CellGrid<D>,
+    kernel: &'a AnyKernel,
+    volume: f64,
 }
 
-/// The surface-tension force on fluid beside walls: `model` on the fluid and its mirror
-/// particles ([`mirror_particles`], within `reach`, the kernel support), cut back to the fluid,
-/// plus Young's force at the contact line ([`add_contact_line_force`], spread over `width`).
-/// Without a mirror particle (no fluid near a wall) it is the model on the fluid alone, with the
-/// step's neighbour list `nl`.
+impl<'a, const D: usize> Colour<'a, D> {
+    /// The colour of the fluid `pos` with its mirror images through `walls` within `reach`.
+    fn of_fluid_and_mirrors(
+        walls: &Walls<D>,
+        pos: &[Vector<D>],
+        kernel: &'a AnyKernel,
+        volume: f64,
+        reach: f64,
+    ) -> Self {
+        let mut points = pos.to_vec();
+        points.extend(mirror_particles(walls, pos, reach));
+        let grid = CellGrid::new(&points, kernel.support());
+        Self {
+            points,
+            grid,
+            kernel,
+            volume,
+        }
+    }
+
+    fn at(&self, x: &Vector<D>) -> (f64, Vector<D>) {
+        let (mut c, mut g) = (0.0, Vector::<D>::zeros());
+        self.grid
+            .for_each_near(&self.points, x, self.kernel.support(), |_, r, dist| {
+                c += self.volume * self.kernel.w(dist);
+                g += r * (self.volume * self.kernel.dw_over_r(dist));
+            });
+        (c, g)
+    }
+}
+
+/// The contact points of the fluid `pos` with `walls`, from `colour` (of the fluid and its
+/// mirror images): each fluid particle within `reach` of a wall where the colour has a gradient
+/// of at least `0.1 / h` gives the crossing of its interface (the colour's half level, the
+/// tangent plane there) with the wall's surface; the crossings within `reach` of one another on
+/// the same side of one contact line are averaged, weighted by `|grad C|^2`, so that each contact
+/// line has one frame.
+fn contact_points_of<const D: usize>(
+    walls: &Walls<D>,
+    pos: &[Vector<D>],
+    colour: &Colour<D>,
+    reach: f64,
+) -> Vec<ContactPoint<D>> {
+    // (crossing, outward direction along the wall, wall, weight)
+    let raw: Vec<(Vector<D>, Vector<D>, usize, f64)> = pos
+        .par_iter()
+        .filter_map(|x| {
+            let (k, d) = nearest_wall(walls, x)?;
+            if !(0.0..reach).contains(&d) {
+                return None;
+            }
+            let (c, g) = colour.at(x);
+            let gn = g.norm();
+            if gn * colour.kernel.h() < 0.1 {
+                return None;
+            }
+            let n = -g / gn;
+            let shape = &walls.walls[k].shape;
+            let nw = shape.normal(x);
+            let cos = n.dot(&nw);
+            let sin2 = 1.0 - cos * cos;
+            if sin2 < MIN_CROSSING_SINE * MIN_CROSSING_SINE {
+                return None;
+            }
+            let on_interface = x + n * ((c - 0.5) / gn);
+            let along = nw - n * cos;
+            let crossing = on_interface - along * (shape.signed_distance(&on_interface) / sin2);
+            let t = (n - nw * cos) / sin2.sqrt();
+            Some((crossing, t, k, gn * gn))
+        })
+        .collect();
+    let crossings: Vec<Vector<D>> = raw.iter().map(|r| r.0).collect();
+    let grid = CellGrid::new(&crossings, reach);
+    raw.par_iter()
+        .map(|(c0, t0, k, _)| {
+            let (mut c, mut t, mut w) = (Vector::<D>::zeros(), Vector::<D>::zeros(), 0.0);
+            grid.for_each_near(&crossings, c0, reach, |j, _, _| {
+                let (c1, t1, k1, w1) = &raw[j];
+                if k1 == k && t1.dot(t0) > 0.5 {
+                    c += c1 * *w1;
+                    t += t1 * *w1;
+                    w += w1;
+                }
+            });
+            let shape = &walls.walls[*k].shape;
+            let c = c / w;
+            let nw = shape.normal(&c);
+            let point = c - nw * shape.signed_distance(&c);
+            let t = t - nw * t.dot(&nw);
+            let t = t / t.norm();
+            let theta = walls.walls[*k].contact_angle;
+            ContactPoint {
+                point,
+                normal: nw * theta.cos() + t * theta.sin(),
+                tangent: nw * theta.sin() - t * theta.cos(),
+            }
+        })
+        .collect()
+}
+
+/// The contact points of the fluid `pos` with `walls` ([`wetting_images`] explains their use),
+/// with `kernel` and particle volume `volume`, from the fluid particles within `reach` of a wall.
+pub fn contact_points<const D: usize>(
+    walls: &Walls<D>,
+    pos: &[Vector<D>],
+    kernel: &AnyKernel,
+    volume: f64,
+    reach: f64,
+) -> Vec<ContactPoint<D>> {
+    let colour = Colour::of_fluid_and_mirrors(walls, pos, kernel, volume, reach);
+    contact_points_of(walls, pos, &colour, reach)
+}
+
+/// The particles the surface-tension models see in the walls' solid: the boundary particles
+/// within `reach` of the walls' surface that the liquid, continued through the wall, covers, so
+/// that the liquid-solid boundary is no interface and the liquid-gas interface meets the wall at
+/// the wall's contact angle.
+///
+/// A boundary particle `y` is liquid where the colour of the fluid and its mirror images is at
+/// least one half at its image `z`. Within `2 reach` of a contact point ([`contact_points`])
+/// `z` is `y` reflected through the contact point's plane ([`ContactPoint::reflect`]), and where
+/// that reflection stays in the solid (beside the wall, at angles below 90 degrees) `y` is liquid
+/// on the liquid's side of the interface's continuation; elsewhere `z` is `y`'s mirror image
+/// through its wall. At the wall's angle the interface continues through the wall without a kink
+/// (a circular cap as its own circle), so the equilibrium does not depend on how the model rounds
+/// one; at another angle the kink's curvature turns the contact line towards the wall's angle.
+pub fn wetting_images<const D: usize>(
+    walls: &Walls<D>,
+    pos: &[Vector<D>],
+    kernel: &AnyKernel,
+    volume: f64,
+    reach: f64,
+) -> Vec<Vector<D>> {
+    let colour = Colour::of_fluid_and_mirrors(walls, pos, kernel, volume, reach);
+    let contacts = contact_points_of(walls, pos, &colour, reach);
+    let radius = 2.0 * reach;
+    let points: Vec<Vector<D>> = contacts.iter().map(|c| c.point).collect();
+    let grid = CellGrid::new(&points, radius);
+    let owner = |x: &Vector<D>| {
+        let mut best: Option<(usize, f64)> = None;
+        grid.for_each_near(&points, x, radius, |j, _, r| {
+            if best.is_none_or(|(_, b)| r < b) {
+                best = Some((j, r));
+            }
+        });
+        best.map(|(j, _)| &contacts[j])
+    };
+    walls
+        .pos
+        .par_iter()
+        .zip(walls.depth.par_iter().zip(walls.normal.par_iter()))
+        .filter(|(y, (depth, normal))| {
+            if **depth >= reach {
+                return false;
+            }
+            let z = match owner(y) {
+                Some(c) => {
+                    let z = c.reflect(y);
+                    if walls.signed_distance(&z) < 0.0 {
+                        return (*y - c.point).dot(&c.normal) < 0.0;
+                    }
+                    z
+                }
+                None => *y + *normal * (2.0 * **depth),
+            };
+            colour.at(&z).0 >= 0.5
+        })
+        .map(|(y, _)| *y)
+        .collect()
+}
+
+/// The wall nearest `x` (the smallest signed distance) and that distance.
+fn nearest_wall<const D: usize>(walls: &Walls<D>, x: &Vector<D>) -> Option<(usize, f64)> {
+    walls
+        .walls
+        .iter()
+        .enumerate()
+        .map(|(k, w)| (k, w.shape.signed_distance(x)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// The surface-tension force on fluid beside walls: `model` on the fluid and its images in the
+/// walls ([`wetting_images`], within `reach`, the kernel support), cut back to the fluid. Without
+/// an image (no fluid near a wall) it is the model on the fluid alone, with the step's neighbour
+/// list `nl`.
 pub fn surface_force_with_walls<const D: usize>(
     model: &mut dyn SurfaceTension<D>,
     particles: &Particles<D>,
     nl: &NeighborList<D>,
     walls: &Walls<D>,
+    kernel: &AnyKernel,
     reach: f64,
-    width: f64,
     out: &mut SurfaceForce<D>,
 ) -> Result<(), String> {
-    let mirrors = mirror_particles(walls, &particles.pos, reach);
-    if mirrors.is_empty() || model.sigma() == 0.0 {
+    if model.sigma() == 0.0 {
+        return model.compute(particles, nl, out);
+    }
+    let images = wetting_images(walls, &particles.pos, kernel, particles.volume(), reach);
+    if images.is_empty() {
         return model.compute(particles, nl, out);
     }
     let n = particles.len();
-    let mut pos = Vec::with_capacity(n + mirrors.len());
+    let mut pos = Vec::with_capacity(n + images.len());
     pos.extend_from_slice(&particles.pos);
-    pos.extend(mirrors);
-    let with_mirrors = Particles {
+    pos.extend(images);
+    let with_images = Particles {
         pos,
         mass: particles.mass,
         rho0: particles.rho0,
         ..Particles::default()
     };
-    // The step's list is of the fluid alone; the models search the mirrored set themselves.
-    model.compute(&with_mirrors, nl, out)?;
+    // The step's list is of the fluid alone; the models search the whole set themselves.
+    model.compute(&with_images, nl, out)?;
     out.truncate(n);
-    add_contact_line_force(
-        walls,
-        &particles.pos,
-        model.sigma(),
-        particles.rho0,
-        width,
-        out,
-    );
     Ok(())
 }
 
@@ -213,15 +347,89 @@ mod tests {
         assert!(m.iter().all(|y| y[1] < 0.0 && y[1] > -3.0 * dx));
     }
 
+    /// The lattice particles whose centres lie inside the circle of radius `r` centred at
+    /// `(0, -r cos(theta))` and above the floor: a cap of `theta`.
+    fn lattice_cap(theta: f64, r: f64, dx: f64) -> Vec<Vector<2>> {
+        let n = (r / dx).ceil() as i64 + 2;
+        let centre = Vector::<2>::new(0.0, -r * theta.cos());
+        (-n..n)
+            .flat_map(|i| {
+                (0..n).map(move |j| Vector::<2>::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx))
+            })
+            .filter(|x| (x - centre).norm() < r)
+            .collect()
+    }
+
+    /// A lattice cap of `theta` on a floor of the same angle, with the quintic kernel of `h = dx`.
+    fn cap_on_floor(theta: f64, r: f64, dx: f64) -> (Walls<2>, Vec<Vector<2>>, AnyKernel) {
+        let walls = floor(theta.to_degrees(), dx);
+        let kernel = AnyKernel::new(crate::kernel::KernelKind::Quintic, dx, 2);
+        (walls, lattice_cap(theta, r, dx), kernel)
+    }
+
+    /// On a lattice cap of 60 degrees (R/dx 25) on a wall of 60, the two contact points lie on
+    /// the wall within half a spacing of the cap's crossings (its interface half a spacing outside
+    /// the outer centres), their normals at 60 degrees from the wall, outward; the reflection
+    /// maps the cap's circle onto itself.
     #[test]
-    fn the_weight_sums_to_one_over_rows() {
-        let dx = 0.1;
-        for rows in [2, 3, 4] {
-            let width = rows as f64 * dx;
-            let s: f64 = (0..rows + 2)
-                .map(|k| contact_weight((k as f64 + 0.5) * dx, width) * dx)
-                .sum();
-            assert!((s - 1.0).abs() < 1e-12, "{rows} rows: {s}");
+    fn contact_points_of_a_cap_sit_at_its_crossings() {
+        let (dx, theta, r) = (0.01, 60f64.to_radians(), 0.25);
+        let (walls, pos, kernel) = cap_on_floor(theta, r, dx);
+        let support = kernel.support();
+        let points = contact_points(&walls, &pos, &kernel, dx * dx, support);
+        assert!(points.len() >= 4, "{} contact points", points.len());
+        let centre = Vector::<2>::new(0.0, -r * theta.cos());
+        let crossing = ((r + 0.5 * dx).powi(2) - centre[1].powi(2)).sqrt();
+        for c in &points {
+            assert!(c.point[1].abs() < 1e-12);
+            assert!(
+                (c.point[0].abs() - crossing).abs() < 0.5 * dx,
+                "{:?} against {crossing}",
+                c.point
+            );
+            let side = c.point[0].signum();
+            assert!((c.normal[0] - side * theta.sin()).abs() < 1e-12);
+            assert!((c.normal[1] - theta.cos()).abs() < 1e-12);
+            // The reflection of points on the circle through the crossing's plane stays on it.
+            let on_wall = Vector::<2>::new(side * crossing, 0.0);
+            let exact = ContactPoint {
+                point: on_wall,
+                normal: (on_wall - centre).normalize(),
+                tangent: Vector::<2>::new(-(on_wall - centre)[1], (on_wall - centre)[0])
+                    .normalize(),
+            };
+            for a in [0.3f64, 1.0, 2.0] {
+                let x = centre + Vector::<2>::new(a.cos(), a.sin()) * (r + 0.5 * dx);
+                let y = exact.reflect(&x);
+                assert!(((y - centre).norm() - (r + 0.5 * dx)).abs() < 1e-12);
+            }
         }
+    }
+
+    /// The images of a lattice cap of 60 degrees on a wall of 60 fill the solid below the drop
+    /// and continue its circle beyond the contact line: every boundary particle within the
+    /// support that lies inside the circle, more than a spacing from it, is an image, and none
+    /// more than a spacing outside it.
+    #[test]
+    fn images_continue_the_cap_through_the_wall() {
+        let (dx, theta, r) = (0.01, 60f64.to_radians(), 0.25);
+        let (walls, pos, kernel) = cap_on_floor(theta, r, dx);
+        let support = kernel.support();
+        let images = wetting_images(&walls, &pos, &kernel, dx * dx, support);
+        let centre = Vector::<2>::new(0.0, -r * theta.cos());
+        let edge = r + 0.5 * dx;
+        let is_image = |y: &Vector<2>| images.iter().any(|z| (z - y).norm() < 1e-9);
+        let mut inside = 0;
+        for (y, depth) in walls.pos.iter().zip(&walls.depth) {
+            let d = (y - centre).norm() - edge;
+            if *depth < support && d < -dx {
+                assert!(is_image(y), "{y:?} inside the circle by {d}");
+                inside += 1;
+            }
+            if d > dx {
+                assert!(!is_image(y), "{y:?} outside the circle by {d}");
+            }
+        }
+        assert!(inside > 100);
     }
 }
