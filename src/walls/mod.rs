@@ -151,6 +151,16 @@ impl<const D: usize> Walls<D> {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// The index of the wall nearest `x` (the smallest signed distance, ties to the lowest
+    /// index) and that distance; `None` without walls.
+    pub fn nearest(&self, x: &Vector<D>) -> Option<(usize, f64)> {
+        self.walls
+            .iter()
+            .enumerate()
+            .map(|(k, w)| (k, w.shape.signed_distance(x)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
     /// How many of `positions` lie inside a wall's solid: particles that crossed a wall.
     pub fn count_inside(&self, positions: &[Vector<D>]) -> usize {
         use rayon::prelude::*;

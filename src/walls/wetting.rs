@@ -141,7 +141,7 @@ fn contact_points_of<const D: usize>(
     let raw: Vec<(Vector<D>, Vector<D>, usize, f64)> = pos
         .par_iter()
         .filter_map(|x| {
-            let (k, d) = nearest_wall(walls, x)?;
+            let (k, d) = walls.nearest(x)?;
             if !(0.0..reach).contains(&d) {
                 return None;
             }
@@ -263,16 +263,6 @@ pub fn wetting_images<const D: usize>(
         })
         .map(|(y, _)| *y)
         .collect()
-}
-
-/// The wall nearest `x` (the smallest signed distance) and that distance.
-fn nearest_wall<const D: usize>(walls: &Walls<D>, x: &Vector<D>) -> Option<(usize, f64)> {
-    walls
-        .walls
-        .iter()
-        .enumerate()
-        .map(|(k, w)| (k, w.shape.signed_distance(x)))
-        .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// The surface-tension force on fluid beside walls: `model` on the fluid and its images in the
