@@ -257,6 +257,104 @@ impl<const D: usize> WallShape<D> {
         }
     }
 
+    /// The mirror images of the fluid point `x` in this wall within `reach`: the points `y` of
+    /// the solid whose nearest surface feature (a face, a corner) is the one `x` was reflected
+    /// through, so that `x` is `y` reflected back through the surface point nearest it. Off the
+    /// solid's medial axis each solid point has one such preimage, so the images of a fluid
+    /// filling cover the solid beside it once: along a face by the reflection through it, at a
+    /// concave corner also by the reflection through both faces (the point reflection through the
+    /// corner, or through a polygon's vertex), at a convex corner by the reflection through the
+    /// nearer face only (the two faces' reflections would cover the corner's solid twice). A point
+    /// of the medial axis is the image of one fluid point through each of its nearest features;
+    /// [`mirror_particles`](super::wetting::mirror_particles) keeps it once. Empty where `x` is in
+    /// the solid or `reach` or more from the surface.
+    pub fn mirror_images(&self, x: &Vector<D>, reach: f64) -> Vec<Vector<D>> {
+        let d = self.signed_distance(x);
+        if !(d >= 0.0 && d < reach) {
+            return Vec::new();
+        }
+        // (image, the distance of `x` and of the image from the feature reflected through)
+        let mut candidates: Vec<(Vector<D>, f64)> = Vec::new();
+        match self {
+            WallShape::Plane { .. } | WallShape::Cylinder { .. } => {
+                candidates.push((x - self.normal(x) * (2.0 * d), d));
+            }
+            WallShape::BoxInside { min, max } | WallShape::BoxOutside { min, max } => {
+                let inside = matches!(self, WallShape::BoxInside { .. });
+                // Per axis, the faces' planes within reach with `x` on their fluid side.
+                let planes: Vec<Vec<(f64, f64)>> = (0..D)
+                    .map(|i| {
+                        let low = if inside { x[i] - min[i] } else { min[i] - x[i] };
+                        let high = if inside { max[i] - x[i] } else { x[i] - max[i] };
+                        [(min[i], low), (max[i], high)]
+                            .into_iter()
+                            .filter(|(_, dist)| (0.0..reach).contains(dist))
+                            .collect()
+                    })
+                    .collect();
+                // Every choice of at most one plane per axis, at least one in all: a face, an
+                // edge or a corner of the box.
+                let mut choice = vec![0usize; D];
+                loop {
+                    if choice.iter().any(|&c| c > 0) {
+                        let (mut y, mut dist2) = (*x, 0.0);
+                        for i in 0..D {
+                            if choice[i] > 0 {
+                                let (c, dist) = planes[i][choice[i] - 1];
+                                y[i] = 2.0 * c - x[i];
+                                dist2 += dist * dist;
+                            }
+                        }
+                        candidates.push((y, dist2.sqrt()));
+                    }
+                    let Some(i) = (0..D).find(|&i| choice[i] < planes[i].len()) else {
+                        break;
+                    };
+                    choice[i] += 1;
+                    choice[..i].fill(0);
+                }
+            }
+            WallShape::Polygon { vertices, .. } => {
+                if D != 2 {
+                    return Vec::new();
+                }
+                let p = xy(x);
+                for (a, b) in polygon_edges(vertices) {
+                    let u = sub(b, a);
+                    let t = dot(sub(p, a), u) / dot(u, u);
+                    if !(0.0..=1.0).contains(&t) {
+                        continue;
+                    }
+                    let foot = [a[0] + t * u[0], a[1] + t * u[1]];
+                    let off = sub(p, foot);
+                    let dist = off[0].hypot(off[1]);
+                    if dist < reach {
+                        let mut y = *x;
+                        y[0] = 2.0 * foot[0] - p[0];
+                        y[1] = 2.0 * foot[1] - p[1];
+                        candidates.push((y, dist));
+                    }
+                }
+                for v in vertices {
+                    let dist = (x - v).norm();
+                    if dist < reach {
+                        candidates.push((v * 2.0 - x, dist));
+                    }
+                }
+            }
+        }
+        // The image is kept where the feature is (one of) the nearest to it.
+        let tolerance = 1e-9 * reach;
+        candidates
+            .into_iter()
+            .filter(|(y, dist)| {
+                let dy = self.signed_distance(y);
+                dy < 0.0 && -dy >= dist - tolerance
+            })
+            .map(|(y, _)| y)
+            .collect()
+    }
+
     /// Whether `x` is strictly inside the solid (`signed_distance(x) < 0`).
     pub fn contains_solid(&self, x: &Vector<D>) -> bool {
         self.signed_distance(x) < 0.0
@@ -1815,5 +1913,104 @@ mod tests {
             bad.fill(0.1, 0.3, None).unwrap_err(),
             "polygon has 2 vertices; at least 3"
         );
+    }
+
+    /// The lattice points `(i + 1/2) dx` of `[lo, hi)^2` where `keep` holds, as integer keys.
+    fn lattice_keys(dx: f64, lo: i64, hi: i64, keep: impl Fn(&V2) -> bool) -> Vec<(i64, i64)> {
+        let mut out = Vec::new();
+        for i in lo..hi {
+            for j in lo..hi {
+                let x = v2((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
+                if keep(&x) {
+                    out.push((i, j));
+                }
+            }
+        }
+        out
+    }
+
+    /// The images of every fluid lattice point of `shape` in `[lo, hi)^2` in lattice keys,
+    /// sorted, each once.
+    fn image_keys(shape: &WallShape<2>, dx: f64, reach: f64, lo: i64, hi: i64) -> Vec<(i64, i64)> {
+        let mut keys: Vec<(i64, i64)> =
+            lattice_keys(dx, lo, hi, |x| shape.signed_distance(x) > 0.0)
+                .into_iter()
+                .flat_map(|(i, j)| {
+                    let x = v2((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
+                    shape.mirror_images(&x, reach)
+                })
+                .map(|y| {
+                    let key = (
+                        (y[0] / dx - 0.5).round() as i64,
+                        (y[1] / dx - 0.5).round() as i64,
+                    );
+                    assert!((y[0] - (key.0 as f64 + 0.5) * dx).abs() < 1e-9, "{y:?}");
+                    assert!((y[1] - (key.1 as f64 + 0.5) * dx).abs() < 1e-9, "{y:?}");
+                    key
+                })
+                .collect();
+        keys.sort();
+        // A point of the medial axis is the image of one fluid point through each nearest face.
+        keys.dedup();
+        keys
+    }
+
+    #[test]
+    fn mirror_images_cover_a_tanks_solid_once_corners_included() {
+        let (dx, reach) = (0.05, 0.15);
+        let tank = WallShape::BoxInside {
+            min: v2(0.0, 0.0),
+            max: v2(1.0, 1.0),
+        };
+        let images = image_keys(&tank, dx, reach, -3, 23);
+        // The solid within `reach` of the box in each axis: the square corners too.
+        let expected = lattice_keys(dx, -3, 23, |y| {
+            tank.signed_distance(y) < 0.0
+                && box_excess(&v2(0.0, 0.0), &v2(1.0, 1.0), y).max() < reach
+        });
+        assert_eq!(images.len(), expected.len());
+        assert_eq!(images, expected);
+    }
+
+    #[test]
+    fn mirror_images_cover_an_obstacles_convex_corners_once() {
+        let (dx, reach) = (0.05, 0.15);
+        let block = WallShape::BoxOutside {
+            min: v2(0.0, 0.0),
+            max: v2(0.5, 0.5),
+        };
+        let images = image_keys(&block, dx, reach, -6, 16);
+        let expected = lattice_keys(dx, -6, 16, |y| {
+            let d = block.signed_distance(y);
+            d < 0.0 && d > -reach
+        });
+        assert_eq!(images, expected);
+    }
+
+    #[test]
+    fn mirror_images_cover_a_polygons_solid_once_at_both_kinds_of_corner() {
+        let (dx, reach) = (0.05, 0.15);
+        // An L-shaped container: its reflex vertex (0.5, 0.5) is a convex corner of the solid,
+        // its other vertices concave ones.
+        let vertices = [
+            (0.0, 0.0),
+            (1.0, 0.0),
+            (1.0, 0.5),
+            (0.5, 0.5),
+            (0.5, 1.0),
+            (0.0, 1.0),
+        ]
+        .map(|(x, y)| v2(x, y))
+        .to_vec();
+        let l = WallShape::Polygon {
+            vertices,
+            inside: true,
+        };
+        let images = image_keys(&l, dx, reach, -4, 24);
+        let expected = lattice_keys(dx, -4, 24, |y| {
+            let d = l.signed_distance(y);
+            d < 0.0 && d > -reach
+        });
+        assert_eq!(images, expected);
     }
 }

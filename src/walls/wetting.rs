@@ -21,9 +21,11 @@ use crate::particles::Particles;
 use crate::surface_tension::{SurfaceForce, SurfaceTension};
 use rayon::prelude::*;
 
-/// The mirror images of the fluid particles `pos` through the surface of every wall within
-/// `reach` of them (a particle near two walls also gets its image through both, so that a
-/// corner is filled), each kept only where it lies inside a wall's solid.
+/// The mirror images of the fluid particles `pos` in every wall within `reach` of them
+/// ([`WallShape::mirror_images`](super::WallShape::mirror_images): each solid point beside the
+/// fluid covered once, a shape's own corners included; a particle near two walls also gets its
+/// image through both, so that the corner between them is filled), each kept only where it lies
+/// inside a wall's solid.
 pub fn mirror_particles<const D: usize>(
     walls: &Walls<D>,
     pos: &[Vector<D>],
@@ -32,19 +34,20 @@ pub fn mirror_particles<const D: usize>(
     let images: Vec<Vec<Vector<D>>> = pos
         .par_iter()
         .map(|x| {
-            let near: Vec<(f64, Vector<D>)> = walls
+            let near: Vec<(usize, f64, Vector<D>)> = walls
                 .walls
                 .iter()
-                .filter_map(|w| {
+                .enumerate()
+                .filter_map(|(k, w)| {
                     let d = w.shape.signed_distance(x);
-                    (d >= 0.0 && d < reach).then(|| (d, w.shape.normal(x)))
+                    (d >= 0.0 && d < reach).then(|| (k, d, w.shape.normal(x)))
                 })
                 .collect();
             let mut out = Vec::with_capacity(near.len() + 1);
-            for (a, (d, n)) in near.iter().enumerate() {
+            for (a, (k, d, n)) in near.iter().enumerate() {
+                out.extend(walls.walls[*k].shape.mirror_images(x, reach));
                 let image = x - n * (2.0 * d);
-                out.push(image);
-                for (e, m) in &near[a + 1..] {
+                for (_, e, m) in &near[a + 1..] {
                     out.push(image - m * (2.0 * e));
                 }
             }
@@ -52,7 +55,15 @@ pub fn mirror_particles<const D: usize>(
             out
         })
         .collect();
-    images.into_iter().flatten().collect()
+    let mut all: Vec<Vector<D>> = images.into_iter().flatten().collect();
+    // A point of a wall's medial axis (on a lattice, a row of them) is the image of one fluid
+    // particle through each of its nearest faces: it is kept once.
+    let quantum = 1e-9 * reach;
+    all.par_sort_by_cached_key(|y| -> [i64; D] {
+        std::array::from_fn(|i| (y[i] / quantum).round() as i64)
+    });
+    all.dedup_by(|a, b| (*a - *b).norm() < quantum);
+    all
 }
 
 /// Where the liquid-gas interface meets a wall, and the reflection that continues it through the
@@ -68,6 +79,11 @@ pub struct ContactPoint<const D: usize> {
     /// The normal of the plane of reflection: the interface's tangent at the wall's angle,
     /// `n_w sin(theta) - t cos(theta)`. The plane holds `point` and `normal`.
     pub tangent: Vector<D>,
+    /// The wall it lies on, and that wall's normal `n_w` there (into the fluid): a boundary
+    /// particle is continued through the contact points of its own face only, not through those
+    /// on the far face of a thin plate.
+    pub wall: usize,
+    pub wall_normal: Vector<D>,
 }
 
 impl<const D: usize> ContactPoint<D> {
@@ -158,6 +174,14 @@ fn contact_points_of<const D: usize>(
             if sin2 < MIN_CROSSING_SINE * MIN_CROSSING_SINE {
                 return None;
             }
+            // The half level estimated from `x`, within half a support of it: a particle farther
+            // from it sees no interface but the colour's ripple beside a wall (a row of
+            // particles nearer the wall than half a spacing, the convex corner of a plate), which
+            // at a colour gradient of 0.1 / h to 0.2 / h puts its "interface" three or four h
+            // away; particles of a real contact line put theirs within 0.7 h.
+            if (c - 0.5).abs() > 0.5 * reach * gn {
+                return None;
+            }
             let on_interface = x + n * ((c - 0.5) / gn);
             let along = nw - n * cos;
             let crossing = on_interface - along * (shape.signed_distance(&on_interface) / sin2);
@@ -189,6 +213,8 @@ fn contact_points_of<const D: usize>(
                 point,
                 normal: nw * theta.cos() + t * theta.sin(),
                 tangent: nw * theta.sin() - t * theta.cos(),
+                wall: *k,
+                wall_normal: nw,
             }
         })
         .collect()
@@ -232,10 +258,13 @@ pub fn wetting_images<const D: usize>(
     let radius = 2.0 * reach;
     let points: Vec<Vector<D>> = contacts.iter().map(|c| c.point).collect();
     let grid = CellGrid::new(&points, radius);
-    let owner = |x: &Vector<D>| {
+    // The nearest contact point on the boundary particle's own wall and face.
+    let owner = |x: &Vector<D>, wall: usize, normal: &Vector<D>| {
         let mut best: Option<(usize, f64)> = None;
         grid.for_each_near(&points, x, radius, |j, _, r| {
-            if best.is_none_or(|(_, b)| r < b) {
+            let c = &contacts[j];
+            if c.wall == wall && c.wall_normal.dot(normal) > 0.5 && best.is_none_or(|(_, b)| r < b)
+            {
                 best = Some((j, r));
             }
         });
@@ -245,11 +274,12 @@ pub fn wetting_images<const D: usize>(
         .pos
         .par_iter()
         .zip(walls.depth.par_iter().zip(walls.normal.par_iter()))
-        .filter(|(y, (depth, normal))| {
+        .zip(walls.owner.par_iter())
+        .filter(|((y, (depth, normal)), wall)| {
             if **depth >= reach {
                 return false;
             }
-            let z = match owner(y) {
+            let z = match owner(y, **wall as usize, normal) {
                 Some(c) => {
                     let z = c.reflect(y);
                     if walls.signed_distance(&z) < 0.0 {
@@ -261,7 +291,7 @@ pub fn wetting_images<const D: usize>(
             };
             colour.at(&z).0 >= 0.5
         })
-        .map(|(y, _)| *y)
+        .map(|((y, _), _)| *y)
         .collect()
 }
 
@@ -337,6 +367,67 @@ mod tests {
         assert!(m.iter().all(|y| y[1] < 0.0 && y[1] > -3.0 * dx));
     }
 
+    /// Water at rest in a tank of 60 degrees around a plate (its lower end, two convex corners,
+    /// in the water): with the images the colour is one within 1% at every particle more than a
+    /// support below the free surface, in the tank's concave corners and around the plate's
+    /// convex ones too, and with a row moved the only contact points are on the free surface. Reflecting through the nearest face alone left the tank's corners a quarter short
+    /// and counted the plate's corners twice, and the colour's ripple there made contact points
+    /// a few rows deep.
+    #[test]
+    fn the_images_leave_no_interface_in_corners() {
+        let dx = 0.05;
+        let support = 3.0 * dx;
+        let wall = |shape| Wall {
+            shape,
+            slip: Slip::NoSlip,
+            contact_angle: 60f64.to_radians(),
+        };
+        let plate = WallShape::BoxOutside {
+            min: Vector::<2>::new(0.8, 0.5),
+            max: Vector::<2>::new(1.3, 2.0),
+        };
+        let walls = Walls::new(
+            vec![
+                wall(WallShape::BoxInside {
+                    min: Vector::<2>::zeros(),
+                    max: Vector::<2>::new(2.0, 2.0),
+                }),
+                wall(plate.clone()),
+            ],
+            &[None, None],
+            dx,
+            support,
+        )
+        .unwrap();
+        let level = 1.2;
+        let mut fluid: Vec<Vector<2>> = (0..40)
+            .flat_map(|i| {
+                (0..24).map(move |j| Vector::<2>::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx))
+            })
+            .filter(|x| plate.signed_distance(x) > 0.0)
+            .collect();
+        let kernel = AnyKernel::new(crate::kernel::KernelKind::Quintic, dx, 2);
+        let volume = dx * dx;
+        let mut all = fluid.clone();
+        all.extend(wetting_images(&walls, &fluid, &kernel, volume, support));
+        for x in fluid.iter().filter(|x| x[1] < level - support) {
+            let c: f64 = all.iter().map(|y| volume * kernel.w((x - y).norm())).sum();
+            assert!((c - 1.0).abs() < 0.01, "colour {c} at {x:?}");
+        }
+        // The row below the plate a tenth of a spacing nearer to it, as the flow leaves it: its
+        // colour rises to 1.13 with its mirror images, still no contact point.
+        for x in fluid.iter_mut() {
+            if plate.signed_distance(x) < 0.6 * dx && x[1] < 0.5 {
+                x[1] += 0.1 * dx;
+            }
+        }
+        let contacts = contact_points(&walls, &fluid, &kernel, volume, support);
+        assert!(!contacts.is_empty());
+        for c in &contacts {
+            assert!((c.point[1] - level).abs() < support, "{:?}", c.point);
+        }
+    }
+
     /// The lattice particles whose centres lie inside the circle of radius `r` centred at
     /// `(0, -r cos(theta))` and above the floor: a cap of `theta`.
     fn lattice_cap(theta: f64, r: f64, dx: f64) -> Vec<Vector<2>> {
@@ -387,6 +478,7 @@ mod tests {
                 normal: (on_wall - centre).normalize(),
                 tangent: Vector::<2>::new(-(on_wall - centre)[1], (on_wall - centre)[0])
                     .normalize(),
+                ..*c
             };
             for a in [0.3f64, 1.0, 2.0] {
                 let x = centre + Vector::<2>::new(a.cos(), a.sin()) * (r + 0.5 * dx);
