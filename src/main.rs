@@ -125,6 +125,7 @@ enum StudyArg {
     Coalescence,
     Walls,
     Sessile,
+    Capillary,
     All,
 }
 
@@ -425,12 +426,13 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
             StudyArg::Coalescence => "coalescence",
             StudyArg::Walls => "walls",
             StudyArg::Sessile => "sessile",
+            StudyArg::Capillary => "capillary",
             StudyArg::All => "all",
         },
         if quick { " --quick" } else { "" }
     );
     type Study = fn(&validate::ValidateOptions) -> std::io::Result<validate::StudyOutput>;
-    let studies: [(StudyArg, &str, Study); 9] = [
+    let studies: [(StudyArg, &str, Study); 10] = [
         (StudyArg::Square, "square", validate::square),
         (StudyArg::Laplace, "laplace", validate::laplace),
         (StudyArg::Currents, "currents", validate::currents),
@@ -440,6 +442,7 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
         (StudyArg::Coalescence, "coalescence", validate::coalescence),
         (StudyArg::Walls, "walls", validate::walls),
         (StudyArg::Sessile, "sessile", validate::sessile),
+        (StudyArg::Capillary, "capillary", validate::capillary),
     ];
     for (kind, name, f) in studies {
         if study != StudyArg::All && study != kind {

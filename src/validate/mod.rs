@@ -7,6 +7,7 @@
 //! change that moves a number shows in the file. A study has its own file; what several share
 //! stays here (the rows, the options, the fluid of the static drops) or in [`fit`] and [`report`].
 
+pub mod capillary;
 pub mod coalescence;
 pub mod currents;
 pub mod fit;
@@ -22,6 +23,7 @@ pub mod theory;
 pub mod timestep;
 pub mod walls;
 
+pub use capillary::capillary;
 pub use coalescence::{Merger, coalescence, coalescence_case, merge};
 pub use currents::currents;
 pub use fit::{PeriodFit, fit_damped_sine, log_log_slope};
