@@ -363,7 +363,8 @@ pub fn capillary(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
                 study: "capillary".into(),
                 model: model.into(),
                 case: format!("theta{angle:.0}"),
-                resolution: spec.gap,
+                // The meniscus's radius at equilibrium, `gap / (2 cos theta)`, in spacings.
+                resolution: spec.gap / (2.0 * angle.to_radians().cos()),
                 quantity: "lifted_area".into(),
                 // A run stopped early has no equilibrium to compare.
                 simulated: if r.failure.is_none() {
