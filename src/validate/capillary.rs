@@ -162,10 +162,7 @@ impl CapillarySpec {
                 "[[walls]]\nkind = \"box_outside\"\nmin = [{x0:e}, {:e}]\nmax = [{x1:e}, {:e}]\nslip = \"{}\"\ncontact_angle = {:e}\n",
                 t.plate_bottom,
                 t.top,
-                match self.slip {
-                    Slip::NoSlip => "no_slip",
-                    Slip::FreeSlip => "free_slip",
-                },
+                self.slip.case_name(),
                 self.angle
             )
         };
@@ -405,6 +402,18 @@ pub fn capillary(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_case_has_the_tank_and_two_plates_of_the_angle() {
+        let spec = CapillarySpec::new(30.0, "rbf", 2e-4, 1e-3);
+        let walls = spec.case().walls.expect("walls");
+        assert_eq!(walls.walls.len(), 3);
+        assert_eq!(walls.walls[0].slip, Slip::FreeSlip);
+        for plate in &walls.walls[1..] {
+            assert_eq!(plate.slip, spec.slip);
+            assert!((plate.contact_angle - 30f64.to_radians()).abs() < 1e-12);
+        }
+    }
 
     #[test]
     fn the_lift_of_a_lattice_column_is_its_area_above_the_level_wherever_its_rows_lie() {

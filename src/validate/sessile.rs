@@ -105,10 +105,7 @@ max_dt = {max_dt:e}
             bottom = -10.0 * self.dx,
             angle = self.angle,
             model = self.model,
-            slip = match self.slip {
-                Slip::NoSlip => "no_slip",
-                Slip::FreeSlip => "free_slip",
-            },
+            slip = self.slip.case_name(),
             end = self.end,
             max_dt = self.end / 100.0,
         );

@@ -47,6 +47,16 @@ pub enum Slip {
     FreeSlip,
 }
 
+impl Slip {
+    /// Its name in a case file (`walls[].slip`).
+    pub fn case_name(self) -> &'static str {
+        match self {
+            Slip::NoSlip => "no_slip",
+            Slip::FreeSlip => "free_slip",
+        }
+    }
+}
+
 /// One wall of a case.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Wall<const D: usize> {
