@@ -1,5 +1,6 @@
 //! One full projection step of a free 2D drop: without surface tension at 10k and 40k particles,
-//! with each surface-tension model side by side at 10k, 40k and 160k, and the square droplet.
+//! with each surface-tension model side by side at 10k, 40k and 160k, and the square droplet;
+//! in 3D each model side by side on a cube of 4,096 particles and a ball of 100,000.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use meniscus::case;
@@ -104,5 +105,66 @@ fn step_surface_tension(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, step, step_by_model, step_surface_tension);
+/// A 3D liquid body (a cube or a ball, spacing 1e-4 m) with the surface-tension `model`, at a
+/// fixed step of 1 us so that every model takes the same steps.
+fn body_3d(shape: &str, model: &str) -> meniscus::case::Case<3> {
+    let text = format!(
+        r#"
+dimension = 3
+[fluid]
+density = 1000.0
+viscosity = 0.3
+surface_tension = {sigma}
+[particles]
+spacing = 1.0e-4
+shape = {shape}
+[surface_tension]
+model = "{model}"
+[time]
+end = 1.0
+fixed_dt = 1e-6
+"#,
+        sigma = if model == "none" { 0.0 } else { 0.05 },
+    );
+    case::parse(&text).unwrap().validate::<3>("bench").unwrap()
+}
+
+/// The 3D surface-tension path: one step with none / morris / rbf side by side, on the cube of
+/// 16^3 = 4,096 particles relaxing to a sphere and on a ball of about 100,000 particles
+/// (R/dx = 29).
+fn step_3d_surface_tension(c: &mut Criterion) {
+    let mut group = c.benchmark_group("step_3d_surface_tension");
+    group.sample_size(10);
+    let shapes = [
+        (
+            "cube_4096",
+            r#"{ kind = "rectangle", center = [0.0, 0.0, 0.0], size = [1.6e-3, 1.6e-3, 1.6e-3] }"#,
+        ),
+        (
+            "ball_100k",
+            r#"{ kind = "circle", center = [0.0, 0.0, 0.0], radius = 2.88e-3 }"#,
+        ),
+    ];
+    for (name, shape) in shapes {
+        for model in ["none", "morris", "rbf"] {
+            let mut sim = body_3d(shape, model).build();
+            for _ in 0..3 {
+                sim.step().unwrap();
+            }
+            group.throughput(criterion::Throughput::Elements(sim.particles.len() as u64));
+            group.bench_function(format!("{name}/{model}"), |b| {
+                b.iter(|| sim.step().unwrap())
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    step,
+    step_by_model,
+    step_surface_tension,
+    step_3d_surface_tension
+);
 criterion_main!(benches);

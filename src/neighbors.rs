@@ -201,6 +201,85 @@ impl<const D: usize> CellGrid<D> {
         });
     }
 
+    /// Calls `f(j, x - x_j, |x - x_j|)` for every particle `j` with `|x - x_j| < radius`, for a
+    /// radius of any size against the cells: the cells that the box `x +- radius` meets are
+    /// visited, a run of cells along the first axis at a time (their particles are contiguous
+    /// in the cell order). With cells a fraction of the radius the search examines fewer
+    /// particles outside the ball than [`Self::for_each_near`]'s `3^D` cells of the radius'
+    /// size. A periodic grid needs `radius` at most the cell size and searches as
+    /// [`Self::for_each_near`] does.
+    pub fn for_each_within(
+        &self,
+        positions: &[Vector<D>],
+        x: &Vector<D>,
+        radius: f64,
+        mut f: impl FnMut(usize, Vector<D>, f64),
+    ) {
+        if self.periodic.is_some() {
+            return self.for_each_near(positions, x, radius, f);
+        }
+        let mut lo = [0usize; D];
+        let mut hi = [0usize; D];
+        for a in 0..D {
+            let l = ((x[a] - radius - self.origin[a]) / self.cell_size).floor();
+            let h = ((x[a] + radius - self.origin[a]) / self.cell_size).floor();
+            let last = (self.dims[a] - 1) as f64;
+            if h < 0.0 || l > last || l.is_nan() || h.is_nan() {
+                return;
+            }
+            lo[a] = l.max(0.0) as usize;
+            hi[a] = h.min(last) as usize;
+        }
+        let r2 = radius * radius;
+        let mut c = lo;
+        loop {
+            let (first, end) = {
+                c[0] = lo[0];
+                let a = self.linear(&c);
+                c[0] = hi[0];
+                let b = self.linear(&c);
+                (self.cell_start[a] as usize, self.cell_start[b + 1] as usize)
+            };
+            for &j in &self.order[first..end] {
+                let j = j as usize;
+                let d = x - positions[j];
+                let d2 = d.norm_squared();
+                if d2 < r2 {
+                    f(j, d, d2.sqrt());
+                }
+            }
+            // The next run: advance the axes above the first like an odometer.
+            let mut a = 1;
+            while a < D {
+                if c[a] < hi[a] {
+                    c[a] += 1;
+                    break;
+                }
+                c[a] = lo[a];
+                a += 1;
+            }
+            if a == D {
+                return;
+            }
+        }
+    }
+
+    /// Whether some particle lies within `radius` of `x` (`radius` at most the cell size); the
+    /// search stops at the first one found.
+    pub fn any_near(&self, positions: &[Vector<D>], x: &Vector<D>, radius: f64) -> bool {
+        debug_assert!(radius <= self.cell_size * (1.0 + 1e-12));
+        let r2 = radius * radius;
+        let mut found = false;
+        self.for_each_cell_near(x, |cell| {
+            if !found {
+                found = cell
+                    .iter()
+                    .any(|&j| self.separation(x, &positions[j as usize]).norm_squared() < r2);
+            }
+        });
+        found
+    }
+
     /// `x - y`, minimum-image in a periodic box.
     #[inline]
     fn separation(&self, x: &Vector<D>, y: &Vector<D>) -> Vector<D> {

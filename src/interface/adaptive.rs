@@ -77,6 +77,12 @@ pub const DEFAULT_TOLERANCE: f64 = 0.25;
 /// contour stays within 0.12 dx of the particle set's boundary with it, 0.37 dx without).
 pub const DEFAULT_MAX_DISTANCE: f64 = 0.5;
 
+/// Most data points a patch's own conic is fitted to. The patches of a 2D interface stay below
+/// it (a patch of 32 dx holds about 400 points at the solver's spacing); those of a 3D surface
+/// hold up to `r^2` times more, and with every data point the large patches of a shape that no
+/// conic fits cost more than the rest of the reconstruction.
+pub const MAX_FIT_POINTS: usize = 1000;
+
 /// How far (units of `dx`) from the interface points the patch conics are trusted; band
 /// particles lie within about 1.5 dx of the interface, inside the untouched `REACH / 2`.
 pub const REACH: f64 = 3.0;
@@ -245,8 +251,12 @@ pub(crate) fn fit_adaptive<const D: usize>(
                 if global_ok {
                     return Some((c, None));
                 }
-                let pts: Vec<Vector<D>> = idx.iter().map(|&k| points[k]).collect();
-                let vals: Vec<f64> = idx.iter().map(|&k| values[k]).collect();
+                // A large patch of a surface in 3D holds thousands of points; its conic is fitted
+                // to every `stride`-th group of three (a normal triple) and tested on them all.
+                let stride = idx.len().div_ceil(MAX_FIT_POINTS);
+                let fitted = idx.iter().filter(|&&k| (k / 3) % stride == 0);
+                let pts: Vec<Vector<D>> = fitted.clone().map(|&k| points[k]).collect();
+                let vals: Vec<f64> = fitted.map(|&k| values[k]).collect();
                 let own = if ap.patch_rho.is_finite() {
                     CubicRbf::fit_poly(
                         &pts,

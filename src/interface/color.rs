@@ -9,6 +9,16 @@ use std::sync::Arc;
 /// The colour level that defines the interface, `C_I` (paper Section IV: the mean of the two colours).
 pub const C_INTERFACE: f64 = 0.5;
 
+/// Cells of the sampler's search grid per kernel support. Sampling is the hot path of the data
+/// points' placement: with cells of a third of the support a search in 3D examines about 13
+/// support-cubes' worth of particles for the 4.2 of the ball, against 27 with cells of the
+/// support (the placement about a fifth faster). 2D keeps cells of the support: there the gain
+/// is smaller (5.4 against 9 for the disc's 3.1), and another cell order sums the colour in
+/// another order, which moves its validated numbers at the rounding level.
+fn sampler_cells(dimension: usize) -> f64 {
+    if dimension >= 3 { 3.0 } else { 1.0 }
+}
+
 /// Samples `C_sph(x) = sum_j C_j V_n W(|x - x_j|)` (the paper's colour interpolation, Section IV-A)
 /// with all `C_j = 1` and the nominal volume `V_n = dx^D`.
 ///
@@ -26,7 +36,10 @@ pub struct ColorSampler<'a, const D: usize> {
 impl<'a, const D: usize> ColorSampler<'a, D> {
     /// Sampler over `positions` with nominal spacing `spacing` (so `V_n = spacing^D`).
     pub fn new(positions: &'a [Vector<D>], kernel: AnyKernel, spacing: f64) -> Self {
-        let grid = Arc::new(CellGrid::new(positions, kernel.support()));
+        let grid = Arc::new(CellGrid::new(
+            positions,
+            kernel.support() / sampler_cells(D),
+        ));
         Self {
             positions,
             grid,
@@ -62,10 +75,10 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
         match self.only {
             None => self
                 .grid
-                .for_each_near(self.positions, x, support, |_, d, r| f(d, r)),
+                .for_each_within(self.positions, x, support, |_, d, r| f(d, r)),
             Some((labels, label)) => {
                 self.grid
-                    .for_each_near(self.positions, x, support, |j, d, r| {
+                    .for_each_within(self.positions, x, support, |j, d, r| {
                         if labels[j] == label {
                             f(d, r)
                         }
@@ -98,10 +111,26 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
     /// `max_step` of the start, so that seeds far from the interface are dropped rather than
     /// dragged onto a spurious level set.
     pub fn project(&self, x: &Vector<D>, level: f64, max_step: f64) -> Option<Vector<D>> {
+        self.project_from(x, None, level, max_step).map(|(y, _)| y)
+    }
+
+    /// [`Self::project`] with `C_sph` and its gradient at `x` given (`known`, e.g. a particle's
+    /// own colour from the neighbour list) instead of sampled, and the gradient of the last
+    /// Newton step returned beside the projected point (within a step's length of it).
+    pub fn project_from(
+        &self,
+        x: &Vector<D>,
+        known: Option<(f64, Vector<D>)>,
+        level: f64,
+        max_step: f64,
+    ) -> Option<(Vector<D>, Vector<D>)> {
         let h = self.kernel.h();
         let mut y = *x;
+        let mut known = known;
+        let mut last = Vector::<D>::zeros();
         for _ in 0..20 {
-            let (c, g) = self.value_and_gradient(&y);
+            let (c, g) = known.take().unwrap_or_else(|| self.value_and_gradient(&y));
+            last = g;
             let g2 = g.norm_squared();
             if g2 * h * h < 1e-8 {
                 return None;
@@ -118,11 +147,11 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
                 return None;
             }
             if s < 1e-10 * h {
-                return Some(y);
+                return Some((y, last));
             }
         }
         let c = self.value(&y);
-        ((c - level).abs() < 1e-6).then_some(y)
+        ((c - level).abs() < 1e-6).then_some((y, last))
     }
 }
 

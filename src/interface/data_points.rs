@@ -168,18 +168,45 @@ fn sampler_support<const D: usize>(sampler: &ColorSampler<'_, D>) -> f64 {
 }
 
 /// Points on the `C_sph = C_I` contour at least `spacing * tangential` apart (paper Section IV-A's
-/// suggested tangential coarsening), for [`Placement::Normal`]; `colour` is `C_sph` and its
-/// gradient at each of `positions`.
+/// suggested tangential coarsening), for [`Placement::Normal`], each with the colour gradient
+/// there; `colour` is `C_sph` and its gradient at each of `positions`. In 3D the seeds lie on
+/// the tangent planes ([`tangent_seeded_points`]); in 2D they fill each surface particle's cell
+/// ([`cell_seeded_points`]).
+///
+/// 2D keeps the cell seeds because its validated numbers were measured with them. The tangent
+/// seeds give the 2D shapes the same curvature within the lattice's scatter (mean over the
+/// non-conic shapes 16.0% against 16.2% RMS, `cargo test --release --test shapes -- --nocapture
+/// --include-ignored`), but they move the no-slip sessile drop of 60 degrees from 59.9 to 63.1
+/// degrees and its pressure from 0.993 to 0.911 `sigma / R` (`tests/wetting.rs`), and in 2D the
+/// cell seeds cost about a fifth of the reconstruction (16 seeds a surface particle at the
+/// solver's spacing) rather than most of it.
 pub(crate) fn contour_points<const D: usize>(
     sampler: &ColorSampler<'_, D>,
     positions: &[Vector<D>],
     colour: (&[f64], &[Vector<D>]),
     spacing: f64,
     tangential: f64,
+) -> Vec<(Vector<D>, Vector<D>)> {
+    if D >= 3 {
+        return tangent_seeded_points(sampler, positions, colour, spacing, tangential);
+    }
+    cell_seeded_points(sampler, positions, colour, spacing, tangential)
+        .into_par_iter()
+        .map(|x| (x, sampler.value_and_gradient(&x).1))
+        .collect()
+}
+
+/// The contour points of seeds on a sub-lattice of each surface particle's cell, fine enough
+/// that the projected seeds are denser than the target spacing even where the interface is
+/// aligned with the lattice (there every particle of a lattice column projects to the same
+/// contour point); every seed is projected.
+fn cell_seeded_points<const D: usize>(
+    sampler: &ColorSampler<'_, D>,
+    positions: &[Vector<D>],
+    colour: (&[f64], &[Vector<D>]),
+    spacing: f64,
+    tangential: f64,
 ) -> Vec<Vector<D>> {
-    // Seeds on a sub-lattice of each surface particle's cell, fine enough that the projected seeds
-    // are denser than the target spacing even where the interface is aligned with the lattice
-    // (there every particle of a lattice column projects to the same contour point).
     let k = ((2.0 / tangential).ceil() as usize).max(2);
     let sub = spacing / k as f64;
     let per_particle = k.pow(D as u32);
@@ -188,9 +215,7 @@ pub(crate) fn contour_points<const D: usize>(
         .par_iter()
         .zip(colour.0)
         .zip(colour.1)
-        // A surface particle is one with colour below one or a steep colour gradient: when the
-        // surface row is compressed its colour can exceed one, but its gradient stays large.
-        .filter(|((_, c), g)| **c < 0.98 || g.norm() * h > 0.1)
+        .filter(|((_, c), g)| is_surface(**c, g, h))
         .map(|((p, _), _)| p)
         .flat_map_iter(|p| {
             (0..per_particle).filter_map(move |mut id| {
@@ -203,29 +228,154 @@ pub(crate) fn contour_points<const D: usize>(
             })
         })
         .collect();
-    // Lexicographic order makes the greedy sweep walk along the interface rather than at random,
-    // which keeps the kept spacing close to the minimum distance.
-    candidates.sort_by(|a, b| {
-        a.iter()
-            .zip(b.iter())
-            .map(|(x, y)| x.total_cmp(y))
-            .find(|o| o.is_ne())
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
+    candidates.sort_by(lexicographic);
     let min_dist = tangential * spacing;
-    let grid = CellGrid::new(&candidates, min_dist);
-    let mut suppressed = vec![false; candidates.len()];
+    thin_sorted(&candidates, min_dist, min_dist)
+        .into_iter()
+        .map(|i| candidates[i])
+        .collect()
+}
+
+/// The contour points of seeds on the tangent planes, each with the colour gradient its last
+/// Newton step was taken with (less than `1e-10 h` from the point once the iteration has
+/// converged).
+///
+/// Each surface particle is first projected onto the contour along the colour gradient (its
+/// foot, from its own colour, so the first Newton step costs no sampling). The particles of a
+/// column across the interface share a foot, so the feet are merged within a fraction of the
+/// seed spacing. Each foot's tangent plane is then seeded, over the shadow of a particle's cell,
+/// on a sub-lattice fine enough that the seeds are denser than the target spacing; the seeds are
+/// thinned to that spacing and only the ones kept are projected.
+///
+/// Seeding the tangent plane rather than the particle's whole cell makes the seeds per particle
+/// `k^(D-1)` rather than `k^D`, each starting within a curvature term of the contour. Against
+/// seeding and projecting the whole cell (64 seeds a particle in 3D at the solver's spacing) the
+/// curvature is the same to 0.01% of `|kappa|` on spheres and a 2:1:1 ellipsoid and within the
+/// lattice's scatter on the 2D shapes, and the placement is 7-20 times cheaper in 3D.
+fn tangent_seeded_points<const D: usize>(
+    sampler: &ColorSampler<'_, D>,
+    positions: &[Vector<D>],
+    colour: (&[f64], &[Vector<D>]),
+    spacing: f64,
+    tangential: f64,
+) -> Vec<(Vector<D>, Vector<D>)> {
+    let k = ((2.0 / tangential).ceil() as usize).max(2);
+    let sub = spacing / k as f64;
+    let h = crate::kernel::Kernel::h(sampler.kernel());
+    let reach = 3.0 * spacing;
+    let mut feet: Vec<(Vector<D>, Vector<D>)> = positions
+        .par_iter()
+        .zip(colour.0)
+        .zip(colour.1)
+        // A particle whose first Newton step already leaves the reach (the interior of a
+        // disordered set, where the colour ripples below one with a small gradient) is not
+        // projected: its projection would be refused after a few steps.
+        .filter(|((_, c), g)| is_surface(**c, g, h) && (**c - C_INTERFACE).abs() < reach * g.norm())
+        .filter_map(|((p, c), g)| sampler.project_from(p, Some((*c, *g)), C_INTERFACE, reach))
+        .collect();
+    feet.sort_by(|a, b| lexicographic(&a.0, &b.0));
+    let foot_points: Vec<Vector<D>> = feet.iter().map(|f| f.0).collect();
+    let unique = thin_sorted(&foot_points, 0.5 * sub, spacing);
+    let mut seeds: Vec<Vector<D>> = unique
+        .par_iter()
+        .flat_map_iter(|&i| {
+            let (foot, g) = feet[i];
+            let basis = tangent_basis(&g);
+            // The seeds cover the shadow of the particle's cell on the tangent plane, so that
+            // an oblique interface is covered as the whole cell's seeds covered it: along `t`
+            // the cell of side `dx` spans `dx sum_a |t_a|`.
+            let counts: Vec<usize> = basis
+                .iter()
+                .map(|t| ((t.abs().sum() * spacing / sub - 1e-9).ceil() as usize).max(1))
+                .collect();
+            let total: usize = counts.iter().product();
+            let basis_counts: Vec<(Vector<D>, usize)> = basis.into_iter().zip(counts).collect();
+            (0..total).map(move |mut id| {
+                let mut x = foot;
+                for (t, n) in &basis_counts {
+                    x += t * (((id % n) as f64 + 0.5 - 0.5 * *n as f64) * sub);
+                    id /= n;
+                }
+                x
+            })
+        })
+        .collect();
+    // A seed lies within a curvature term of the contour and projects almost along the normal,
+    // so the seeds are thinned to the data points' spacing before they are projected, and only
+    // those left are projected; a second sweep then removes the near pairs the projection makes
+    // (seeds of neighbouring feet at different heights that project to nearly one point).
+    let min_dist = tangential * spacing;
+    seeds.par_sort_unstable_by(lexicographic);
+    let mut candidates: Vec<(Vector<D>, Vector<D>)> =
+        thin_sorted(&seeds, (1.0 - TIE_MARGIN) * min_dist, min_dist)
+            .par_iter()
+            .filter_map(|&i| sampler.project_from(&seeds[i], None, C_INTERFACE, reach))
+            .collect();
+    candidates.par_sort_unstable_by(|a, b| lexicographic(&a.0, &b.0));
+    let points: Vec<Vector<D>> = candidates.iter().map(|c| c.0).collect();
+    let kept = thin_sorted(&points, SEED_THINNING * min_dist, min_dist);
+    kept.into_iter().map(|i| candidates[i]).collect()
+}
+
+/// On a face along the lattice the seeds lie a sub-lattice step apart and the data points'
+/// spacing is a whole number of steps, so seeds exactly that far apart are kept: thinned at the
+/// spacing itself, rounding would keep some of those pairs and drop others (the square's contour
+/// then strays 2.5 dx at dx = 6.25e-5 and not at dx = 1).
+const TIE_MARGIN: f64 = 1e-6;
+
+/// The projected seeds are thinned to this fraction of the data points' spacing: far enough
+/// below it that the spacing the seeds were thinned to survives the projection.
+const SEED_THINNING: f64 = 0.9;
+
+/// A surface particle is one with colour below one or a steep colour gradient: when the surface
+/// row is compressed its colour can exceed one, but its gradient stays large.
+fn is_surface<const D: usize>(c: f64, g: &Vector<D>, h: f64) -> bool {
+    c < 0.98 || g.norm() * h > 0.1
+}
+
+fn lexicographic<const D: usize>(a: &Vector<D>, b: &Vector<D>) -> std::cmp::Ordering {
+    a.iter()
+        .zip(b.iter())
+        .map(|(x, y)| x.total_cmp(y))
+        .find(|o| o.is_ne())
+        .unwrap_or(std::cmp::Ordering::Equal)
+}
+
+/// Indices of `points` kept by a greedy sweep that drops every point within `min_dist` of one
+/// kept before it. In lexicographic order the sweep walks along the interface rather than at
+/// random, which keeps the kept spacing close to the minimum distance.
+/// `cell` (at least `min_dist`) sizes the search grid, which covers the points' bounding box.
+fn thin_sorted<const D: usize>(points: &[Vector<D>], min_dist: f64, cell: f64) -> Vec<usize> {
+    let grid = CellGrid::new(points, cell.max(min_dist));
+    let mut suppressed = vec![false; points.len()];
     let mut kept = Vec::new();
-    for i in 0..candidates.len() {
+    for i in 0..points.len() {
         if suppressed[i] {
             continue;
         }
-        kept.push(candidates[i]);
-        grid.for_each_near(&candidates, &candidates[i], min_dist, |j, _, _| {
-            suppressed[j] = true
-        });
+        kept.push(i);
+        grid.for_each_near(points, &points[i], min_dist, |j, _, _| suppressed[j] = true);
     }
     kept
+}
+
+/// `D - 1` orthonormal vectors perpendicular to `g` (which must not vanish): the coordinate
+/// axes least aligned with `g`, orthogonalised.
+fn tangent_basis<const D: usize>(g: &Vector<D>) -> Vec<Vector<D>> {
+    let n = g.normalize();
+    let mut axes: Vec<usize> = (0..D).collect();
+    axes.sort_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs()));
+    let mut basis: Vec<Vector<D>> = Vec::with_capacity(D - 1);
+    for &a in &axes[..D - 1] {
+        let mut t = Vector::<D>::zeros();
+        t[a] = 1.0;
+        t -= n * n.dot(&t);
+        for b in &basis {
+            t -= b * b.dot(&t);
+        }
+        basis.push(t.normalize());
+    }
+    basis
 }
 
 fn normal_triples<const D: usize>(
@@ -237,11 +387,10 @@ fn normal_triples<const D: usize>(
     offset: f64,
     sampled_values: bool,
 ) -> DataPoints<D> {
-    let centres = contour_points(sampler, positions, colour, spacing, tangential);
-    let grads: Vec<Vector<D>> = centres
-        .par_iter()
-        .map(|x| sampler.value_and_gradient(x).1)
-        .collect();
+    let (centres, grads): (Vec<Vector<D>>, Vec<Vector<D>>) =
+        contour_points(sampler, positions, colour, spacing, tangential)
+            .into_iter()
+            .unzip();
     let mean_slope = grads.iter().map(|g| g.norm()).sum::<f64>() / grads.len().max(1) as f64;
     let triples: Vec<[(Vector<D>, f64); 3]> = centres
         .par_iter()

@@ -63,10 +63,10 @@ pub struct PartitionOfUnity<const D: usize> {
     centres: Vec<Vector<D>>,
     /// Support radius of each patch's weight (input units).
     radii: Vec<f64>,
-    /// Largest of `radii` (the neighbour-grid cell).
-    radius: f64,
     patches: Vec<CubicRbf<D>>,
-    grid: CellGrid<D>,
+    /// The patches grouped by radius, each group with a search grid of its own radius, so that
+    /// a point meets only the patches that can reach it however much larger other patches are.
+    levels: Vec<PatchLevel<D>>,
     /// Derivatives as the weighted means of the patches' derivatives, without the weights' own
     /// derivatives (see [`PartitionOfUnity::eval`]).
     diffuse: bool,
@@ -75,6 +75,37 @@ pub struct PartitionOfUnity<const D: usize> {
     reach: Option<(Vec<Vector<D>>, CellGrid<D>, f64)>,
     /// Global polynomial added to the blend ([`LocalParams::global_tail`]).
     base: Option<Box<CubicRbf<D>>>,
+}
+
+/// The patches of one radius and a search grid over their centres.
+#[derive(Clone, Debug)]
+struct PatchLevel<const D: usize> {
+    radius: f64,
+    /// Indices of the level's patches.
+    patches: Vec<usize>,
+    centres: Vec<Vector<D>>,
+    grid: CellGrid<D>,
+}
+
+/// The patches of `centres` grouped by equal radius (in order of first appearance).
+fn patch_levels<const D: usize>(centres: &[Vector<D>], radii: &[f64]) -> Vec<PatchLevel<D>> {
+    let mut levels: Vec<PatchLevel<D>> = Vec::new();
+    for (p, &r) in radii.iter().enumerate() {
+        match levels.iter_mut().find(|l| l.radius == r) {
+            Some(l) => l.patches.push(p),
+            None => levels.push(PatchLevel {
+                radius: r,
+                patches: vec![p],
+                centres: Vec::new(),
+                grid: CellGrid::new(&[], 1.0),
+            }),
+        }
+    }
+    for l in &mut levels {
+        l.centres = l.patches.iter().map(|&p| centres[p]).collect();
+        l.grid = CellGrid::new(&l.centres, l.radius);
+    }
+    levels
 }
 
 /// Wendland C2 bump `(1 - q)^4 (4 q + 1)`, `q = r / radius`: value, gradient, Hessian in `x`.
@@ -189,13 +220,12 @@ impl<const D: usize> PartitionOfUnity<D> {
         }
         let centres: Vec<Vector<D>> = fitted.iter().map(|f| f.0).collect();
         let patches = fitted.into_iter().map(|f| f.1).collect();
-        let grid = CellGrid::new(&centres, radius);
+        let radii = vec![radius; centres.len()];
         Ok(Self {
-            radii: vec![radius; centres.len()],
+            levels: patch_levels(&centres, &radii),
+            radii,
             centres,
-            radius,
             patches,
-            grid,
             diffuse: false,
             reach: None,
             base,
@@ -212,16 +242,13 @@ impl<const D: usize> PartitionOfUnity<D> {
         reach: f64,
     ) -> Self {
         assert!(!patches.is_empty(), "at least one patch");
-        let radius = patches.iter().map(|p| p.1).fold(0.0f64, f64::max);
         let centres: Vec<Vector<D>> = patches.iter().map(|p| p.0).collect();
-        let radii = patches.iter().map(|p| p.1).collect();
-        let grid = CellGrid::new(&centres, radius);
+        let radii: Vec<f64> = patches.iter().map(|p| p.1).collect();
         Self {
+            levels: patch_levels(&centres, &radii),
             centres,
             radii,
-            radius,
             patches: patches.into_iter().map(|p| p.2).collect(),
-            grid,
             diffuse: true,
             reach: Some((interface.clone(), CellGrid::new(&interface, reach), reach)),
             base: None,
@@ -287,28 +314,31 @@ impl<const D: usize> PartitionOfUnity<D> {
     fn eval_patches(&self, x: &Vector<D>) -> FieldEval<D> {
         let mut n = FieldEval::<D>::zero();
         let mut w = FieldEval::<D>::zero();
-        self.grid
-            .for_each_near(&self.centres, x, self.radius, |p, d, _| {
-                let (wp, gw, hw) = weight(&d, self.radii[p]);
-                if wp <= 0.0 {
-                    return;
-                }
-                let s = self.patches[p].eval(x);
-                if self.diffuse {
-                    n.value += wp * s.value;
-                    n.gradient += s.gradient * wp;
-                    n.hessian += s.hessian * wp;
-                    w.value += wp;
-                    return;
-                }
-                let cross = gw * s.gradient.transpose();
+        let mut visit = |p: usize, d: Vector<D>| {
+            let (wp, gw, hw) = weight(&d, self.radii[p]);
+            if wp <= 0.0 {
+                return;
+            }
+            let s = self.patches[p].eval(x);
+            if self.diffuse {
                 n.value += wp * s.value;
-                n.gradient += s.gradient * wp + gw * s.value;
-                n.hessian += s.hessian * wp + cross + cross.transpose() + hw * s.value;
+                n.gradient += s.gradient * wp;
+                n.hessian += s.hessian * wp;
                 w.value += wp;
-                w.gradient += gw;
-                w.hessian += hw;
-            });
+                return;
+            }
+            let cross = gw * s.gradient.transpose();
+            n.value += wp * s.value;
+            n.gradient += s.gradient * wp + gw * s.value;
+            n.hessian += s.hessian * wp + cross + cross.transpose() + hw * s.value;
+            w.value += wp;
+            w.gradient += gw;
+            w.hessian += hw;
+        };
+        for l in &self.levels {
+            l.grid
+                .for_each_near(&l.centres, x, l.radius, |k, d, _| visit(l.patches[k], d));
+        }
         if self.diffuse {
             return self.diffuse_blend(x, n, w.value);
         }
@@ -337,6 +367,9 @@ impl<const D: usize> PartitionOfUnity<D> {
     fn diffuse_blend(&self, x: &Vector<D>, n: FieldEval<D>, w: f64) -> FieldEval<D> {
         let tau = match &self.reach {
             None => 1.0,
+            // Most points asked for lie well within the reach, and one interface point within
+            // half of it settles `tau`.
+            Some((pts, grid, delta)) if grid.any_near(pts, x, 0.5 * delta) => 1.0,
             Some((pts, grid, delta)) => {
                 let mut d2 = f64::INFINITY;
                 grid.for_each_near(pts, x, *delta, |_, _, r| d2 = d2.min(r));

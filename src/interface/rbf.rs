@@ -83,6 +83,22 @@ fn monomial<const D: usize>(y: &Vector<D>, degree: usize, j: usize) -> f64 {
     y[a] * y[b]
 }
 
+/// All monomials of the tail at `y` in [`monomial`]'s order, written into `row` (one per
+/// coefficient).
+fn monomials<const D: usize>(y: &Vector<D>, degree: usize, row: &mut [f64]) {
+    row[0] = 1.0;
+    row[1..=D].copy_from_slice(y.as_slice());
+    if degree >= 2 {
+        let mut j = D + 1;
+        for a in 0..D {
+            for b in a..D {
+                row[j] = y[a] * y[b];
+                j += 1;
+            }
+        }
+    }
+}
+
 /// The `k`-th pair `(a, b)`, `a <= b`, in row order.
 fn quad_index<const D: usize>(mut k: usize) -> (usize, usize) {
     for a in 0..D {
@@ -388,24 +404,30 @@ impl<const D: usize> CubicRbf<D> {
             .map(|y| y.norm())
             .fold(0.0f64, f64::max)
             .max(1e-300);
-        let mut ata = nalgebra::DMatrix::<f64>::zeros(q, q);
+        // The lower triangle of the normal equations, row by row in one flat array: this loop
+        // over the data points is the adaptive fit's hot path.
+        let mut lower = vec![0.0; q * (q + 1) / 2];
         let mut atb = nalgebra::DVector::<f64>::zeros(q);
         let mut row = vec![0.0; q];
         for (y, &f) in ys.iter().zip(values) {
-            let z = y / ext;
-            for (j, r) in row.iter_mut().enumerate() {
-                *r = monomial(&z, degree, j);
-            }
+            monomials(&(y / ext), degree, &mut row);
+            let mut k = 0;
             for a in 0..q {
-                atb[a] += row[a] * f;
-                for b in 0..=a {
-                    ata[(a, b)] += row[a] * row[b];
+                let ra = row[a];
+                atb[a] += ra * f;
+                for (l, rb) in lower[k..k + a + 1].iter_mut().zip(&row[..=a]) {
+                    *l += ra * rb;
                 }
+                k += a + 1;
             }
         }
+        let mut ata = nalgebra::DMatrix::<f64>::zeros(q, q);
+        let mut k = 0;
         for a in 0..q {
-            for b in 0..a {
-                ata[(b, a)] = ata[(a, b)];
+            for b in 0..=a {
+                ata[(a, b)] = lower[k];
+                ata[(b, a)] = lower[k];
+                k += 1;
             }
         }
         let eig = ata.symmetric_eigen();
