@@ -22,6 +22,14 @@ use crate::walls::{Slip, Wall, WallShape, Walls};
 use serde::Deserialize;
 use std::path::Path;
 
+/// The solver's default tangential spacing of the normal triples, in spacings: 2D, 3D. A surface
+/// holds the square of the points a curve does, and in 3D one spacing gives the same curvature
+/// as half a spacing (spheres of R/dx 10 and 20 within 0.05-0.11%, a 2:1:1 ellipsoid 0.96-0.97%,
+/// lattice and jittered, `cargo test --release --test reconstruction_3d -- --nocapture`; with
+/// half a spacing 0.05-0.11% and 0.95-0.96%) from a quarter of the data points, at a third to
+/// half of the placement's cost.
+pub const DEFAULT_TANGENTIAL_SPACING: [f64; 2] = [0.5, 1.0];
+
 /// A bad case file: one line that says where and what.
 #[derive(Debug, thiserror::Error, PartialEq)]
 #[error("{0}")]
@@ -1048,7 +1056,7 @@ impl CaseFile {
         }
         let tangential = match st.tangential_spacing {
             Some(t) => in_range("surface_tension.tangential_spacing", t, 0.0, 4.0)?,
-            None => 0.5,
+            None => DEFAULT_TANGENTIAL_SPACING[usize::from(D >= 3)],
         };
         match st.placement {
             None | Some(PlacementSpec::Normal) => {

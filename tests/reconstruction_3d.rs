@@ -1,5 +1,5 @@
 //! Curvature of the 3D reconstruction: spheres and an ellipsoid on lattices and on jittered
-//! lattices, with the solver's placement (normal triples 0.5 dx apart). Total curvature (the sum
+//! lattices, with the solver's 3D placement (normal triples a spacing apart). Total curvature (the sum
 //! of the principal curvatures, `2 / R` on a sphere) at the interface, RMS over band particles
 //! relative to the shape's mean `|kappa|` there.
 
@@ -53,7 +53,7 @@ fn solver_params() -> ReconstructionParams {
         tangential_spacing, ..
     } = &mut p.placement
     {
-        *tangential_spacing = 0.5;
+        *tangential_spacing = meniscus::case::DEFAULT_TANGENTIAL_SPACING[1];
     }
     p
 }

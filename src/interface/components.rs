@@ -64,16 +64,27 @@ pub fn label_within<const D: usize>(points: &[Vector<D>], link: f64) -> (Vec<u32
     if points.is_empty() {
         return (Vec::new(), 0);
     }
+    use rayon::prelude::*;
     let grid = CellGrid::new(points, link);
-    let mut pairs = Vec::new();
-    for (i, x) in points.iter().enumerate() {
-        grid.for_each_near(points, x, link, |j, _, _| {
-            if j > i {
-                pairs.push((i, j));
-            }
-        });
-    }
-    label_pairs(points.len(), pairs.into_iter())
+    // The pair search runs in parallel (a 3D surface has about twenty links a point); the
+    // union, in the pairs' order, after it.
+    let pairs: Vec<(u32, u32)> = points
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(i, x)| {
+            let mut near = Vec::new();
+            grid.for_each_near(points, x, link, |j, _, _| {
+                if j > i {
+                    near.push((i as u32, j as u32));
+                }
+            });
+            near
+        })
+        .collect();
+    label_pairs(
+        points.len(),
+        pairs.into_iter().map(|(i, j)| (i as usize, j as usize)),
+    )
 }
 
 /// Connected components of the particles of `nl` with an edge between particles closer than
@@ -113,17 +124,23 @@ pub fn label_interfaces<const D: usize>(
     }
     let on_pts: Vec<Vector<D>> = on.iter().map(|&k| points[k]).collect();
     let (on_label, count) = label_within(&on_pts, link);
-    let grid = CellGrid::new(&on_pts, link);
-    let mut labels = vec![0u32; points.len()];
-    for (k, x) in points.iter().enumerate() {
-        let mut best = (f64::INFINITY, 0u32);
-        grid.for_each_near(&on_pts, x, link, |j, _, r| {
-            if r < best.0 {
-                best = (r, on_label[j]);
-            }
-        });
-        labels[k] = best.1;
+    if count == 1 {
+        return (vec![0; points.len()], 1);
     }
+    use rayon::prelude::*;
+    let grid = CellGrid::new(&on_pts, link);
+    let labels = points
+        .par_iter()
+        .map(|x| {
+            let mut best = (f64::INFINITY, 0u32);
+            grid.for_each_near(&on_pts, x, link, |j, _, r| {
+                if r < best.0 {
+                    best = (r, on_label[j]);
+                }
+            });
+            best.1
+        })
+        .collect();
     (labels, count)
 }
 
