@@ -189,16 +189,27 @@ impl<const D: usize> CellGrid<D> {
     ) {
         debug_assert!(radius <= self.cell_size * (1.0 + 1e-12));
         let r2 = radius * radius;
-        self.for_each_cell_near(x, |cell| {
-            for &j in cell {
-                let j = j as usize;
-                let d = self.separation(x, &positions[j]);
-                let d2 = d.norm_squared();
-                if d2 < r2 {
-                    f(j, d, d2.sqrt());
-                }
+        self.for_each_cell_near(x, |cell| self.scan(positions, x, r2, cell, &mut f));
+    }
+
+    /// Calls `f(j, x - x_j, |x - x_j|)` for the particles `j` of `cell` closer than `sqrt(r2)`.
+    #[inline]
+    fn scan(
+        &self,
+        positions: &[Vector<D>],
+        x: &Vector<D>,
+        r2: f64,
+        cell: &[u32],
+        f: &mut impl FnMut(usize, Vector<D>, f64),
+    ) {
+        for &j in cell {
+            let j = j as usize;
+            let d = self.separation(x, &positions[j]);
+            let d2 = d.norm_squared();
+            if d2 < r2 {
+                f(j, d, d2.sqrt());
             }
-        });
+        }
     }
 
     /// Calls `f(j, x - x_j, |x - x_j|)` for every particle `j` with `|x - x_j| < radius`, for a
@@ -240,14 +251,7 @@ impl<const D: usize> CellGrid<D> {
                 let b = self.linear(&c);
                 (self.cell_start[a] as usize, self.cell_start[b + 1] as usize)
             };
-            for &j in &self.order[first..end] {
-                let j = j as usize;
-                let d = x - positions[j];
-                let d2 = d.norm_squared();
-                if d2 < r2 {
-                    f(j, d, d2.sqrt());
-                }
-            }
+            self.scan(positions, x, r2, &self.order[first..end], &mut f);
             // The next run: advance the axes above the first like an odometer.
             let mut a = 1;
             while a < D {

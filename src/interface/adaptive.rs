@@ -25,7 +25,7 @@
 //! so the test compares geometry, whatever the slope of the data. Every step is linear in the
 //! number of data points (a patch holds a bounded number of them, and a conic fit is `O(n)`).
 
-use super::data_points::{on_level, on_level_points};
+use super::data_points::{on_level, on_level_points, thin_greedy};
 use super::local::PartitionOfUnity;
 use super::noise::{DISCREPANCY_FACTOR, estimate_noise};
 use super::rbf::CubicRbf;
@@ -113,17 +113,10 @@ fn passes(d: impl Iterator<Item = f64>, tol: f64, max: f64) -> bool {
 /// Indices of `candidates` at least `min_dist` apart (greedy, in the given order).
 fn thin<const D: usize>(points: &[Vector<D>], candidates: &[usize], min_dist: f64) -> Vec<usize> {
     let sub: Vec<Vector<D>> = candidates.iter().map(|&k| points[k]).collect();
-    let grid = CellGrid::new(&sub, min_dist);
-    let mut suppressed = vec![false; sub.len()];
-    let mut kept = Vec::new();
-    for i in 0..sub.len() {
-        if suppressed[i] {
-            continue;
-        }
-        kept.push(candidates[i]);
-        grid.for_each_near(&sub, &sub[i], min_dist, |j, _, _| suppressed[j] = true);
-    }
-    kept
+    thin_greedy(&sub, min_dist, min_dist)
+        .into_iter()
+        .map(|i| candidates[i])
+        .collect()
 }
 
 /// The tolerances of `ap` raised to the scatter of the data where it exceeds them: when

@@ -230,7 +230,7 @@ fn cell_seeded_points<const D: usize>(
         .collect();
     candidates.sort_by(lexicographic);
     let min_dist = tangential * spacing;
-    thin_sorted(&candidates, min_dist, min_dist)
+    thin_greedy(&candidates, min_dist, min_dist)
         .into_iter()
         .map(|i| candidates[i])
         .collect()
@@ -275,7 +275,7 @@ fn tangent_seeded_points<const D: usize>(
         .collect();
     feet.sort_by(|a, b| lexicographic(&a.0, &b.0));
     let foot_points: Vec<Vector<D>> = feet.iter().map(|f| f.0).collect();
-    let unique = thin_sorted(&foot_points, 0.5 * sub, spacing);
+    let unique = thin_greedy(&foot_points, 0.5 * sub, spacing);
     let mut seeds: Vec<Vector<D>> = unique
         .par_iter()
         .flat_map_iter(|&i| {
@@ -307,13 +307,13 @@ fn tangent_seeded_points<const D: usize>(
     let min_dist = tangential * spacing;
     seeds.par_sort_unstable_by(lexicographic);
     let mut candidates: Vec<(Vector<D>, Vector<D>)> =
-        thin_sorted(&seeds, (1.0 - TIE_MARGIN) * min_dist, min_dist)
+        thin_greedy(&seeds, (1.0 - TIE_MARGIN) * min_dist, min_dist)
             .par_iter()
             .filter_map(|&i| sampler.project_from(&seeds[i], None, C_INTERFACE, reach))
             .collect();
     candidates.par_sort_unstable_by(|a, b| lexicographic(&a.0, &b.0));
     let points: Vec<Vector<D>> = candidates.iter().map(|c| c.0).collect();
-    let kept = thin_sorted(&points, SEED_THINNING * min_dist, min_dist);
+    let kept = thin_greedy(&points, SEED_THINNING * min_dist, min_dist);
     kept.into_iter().map(|i| candidates[i]).collect()
 }
 
@@ -333,7 +333,8 @@ fn is_surface<const D: usize>(c: f64, g: &Vector<D>, h: f64) -> bool {
     c < 0.98 || g.norm() * h > 0.1
 }
 
-fn lexicographic<const D: usize>(a: &Vector<D>, b: &Vector<D>) -> std::cmp::Ordering {
+/// The lexicographic order of two points, by `total_cmp` of their coordinates.
+pub(crate) fn lexicographic<const D: usize>(a: &Vector<D>, b: &Vector<D>) -> std::cmp::Ordering {
     a.iter()
         .zip(b.iter())
         .map(|(x, y)| x.total_cmp(y))
@@ -345,7 +346,11 @@ fn lexicographic<const D: usize>(a: &Vector<D>, b: &Vector<D>) -> std::cmp::Orde
 /// kept before it. In lexicographic order the sweep walks along the interface rather than at
 /// random, which keeps the kept spacing close to the minimum distance.
 /// `cell` (at least `min_dist`) sizes the search grid, which covers the points' bounding box.
-fn thin_sorted<const D: usize>(points: &[Vector<D>], min_dist: f64, cell: f64) -> Vec<usize> {
+pub(crate) fn thin_greedy<const D: usize>(
+    points: &[Vector<D>],
+    min_dist: f64,
+    cell: f64,
+) -> Vec<usize> {
     let grid = CellGrid::new(points, cell.max(min_dist));
     let mut suppressed = vec![false; points.len()];
     let mut kept = Vec::new();

@@ -89,23 +89,25 @@ struct PatchLevel<const D: usize> {
 
 /// The patches of `centres` grouped by equal radius (in order of first appearance).
 fn patch_levels<const D: usize>(centres: &[Vector<D>], radii: &[f64]) -> Vec<PatchLevel<D>> {
-    let mut levels: Vec<PatchLevel<D>> = Vec::new();
+    let mut groups: Vec<(f64, Vec<usize>)> = Vec::new();
     for (p, &r) in radii.iter().enumerate() {
-        match levels.iter_mut().find(|l| l.radius == r) {
-            Some(l) => l.patches.push(p),
-            None => levels.push(PatchLevel {
-                radius: r,
-                patches: vec![p],
-                centres: Vec::new(),
-                grid: CellGrid::new(&[], 1.0),
-            }),
+        match groups.iter_mut().find(|g| g.0 == r) {
+            Some(g) => g.1.push(p),
+            None => groups.push((r, vec![p])),
         }
     }
-    for l in &mut levels {
-        l.centres = l.patches.iter().map(|&p| centres[p]).collect();
-        l.grid = CellGrid::new(&l.centres, l.radius);
-    }
-    levels
+    groups
+        .into_iter()
+        .map(|(radius, patches)| {
+            let centres: Vec<Vector<D>> = patches.iter().map(|&p| centres[p]).collect();
+            PatchLevel {
+                radius,
+                grid: CellGrid::new(&centres, radius),
+                patches,
+                centres,
+            }
+        })
+        .collect()
 }
 
 /// Wendland C2 bump `(1 - q)^4 (4 q + 1)`, `q = r / radius`: value, gradient, Hessian in `x`.

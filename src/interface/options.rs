@@ -171,15 +171,7 @@ pub fn check_points<const D: usize>(pts: &[Vector<D>]) -> Result<(), PointsError
     // Two particles at one point make the colour count it twice and say nothing of an
     // interface: most often a set holding two copies of the same points.
     let mut order: Vec<usize> = (0..pts.len()).collect();
-    let lex = |a: &usize, b: &usize| {
-        pts[*a]
-            .iter()
-            .zip(pts[*b].iter())
-            .map(|(x, y)| x.total_cmp(y))
-            .find(|o| o.is_ne())
-            .unwrap_or(std::cmp::Ordering::Equal)
-    };
-    order.sort_by(lex);
+    order.sort_by(|a, b| super::data_points::lexicographic(&pts[*a], &pts[*b]));
     if let Some(w) = order.windows(2).find(|w| pts[w[0]] == pts[w[1]]) {
         let (first, second) = (w[0].min(w[1]), w[0].max(w[1]));
         return Err(PointsError::Coincident {
