@@ -451,7 +451,7 @@ pub struct SurfaceTensionSpec {
     /// Smoothing `eta` of the RBF fit in `dx`-scaled coordinates: `"default"`, `"discrepancy"` (the
     /// discrepancy principle per fit) or a number in [0, 1).
     pub eta: Option<NumberOr>,
-    /// `chi`: `"auto"` or a number > 0.
+    /// `chi`: `"auto"`, `"interface"` or a number > 0.
     pub chi: Option<NumberOr>,
     /// Fit solver.
     pub solver: Option<SolverSpec>,
@@ -1037,10 +1037,11 @@ impl CaseFile {
         let chi = match &st.chi {
             None => Chi::Auto,
             Some(NumberOr::Word(w)) if w == "auto" => Chi::Auto,
+            Some(NumberOr::Word(w)) if w == "interface" => Chi::Interface,
             Some(NumberOr::Number(c)) if c.is_finite() && *c > 0.0 => Chi::Fixed(*c),
             Some(other) => {
                 return err(format!(
-                    "surface_tension.chi = {other:?}: must be \"auto\" or a number > 0"
+                    "surface_tension.chi = {other:?}: must be \"auto\", \"interface\" or a number > 0"
                 ));
             }
         };

@@ -82,30 +82,54 @@ impl<const D: usize> SurfaceTension<D> for NoSurfaceTension {
 }
 
 use crate::interface::contour::colour_contour_near;
-use crate::interface::{self, ColorSampler, Reconstruction, ReconstructionParams, color};
+use crate::interface::{
+    self, ColorSampler, Reconstruction, ReconstructionParams, color, isosurface,
+};
 use crate::kernel::{AnyKernel, Kernel};
 use crate::neighbors::Domain;
+use rayon::prelude::*;
 use std::any::Any;
 
 /// How the one-phase correction `chi` of the surface delta function is set (paper Section IV-B).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Chi {
-    /// So that Eq. 5 holds on the current particles: `sum_band V chi |grad C_sph| / [C]` equals the
-    /// length of the reconstructed interface (2D). In 3D, where no contour is extracted yet, 2.
+    /// [`Chi::Interface`] in 2D, [`CHI_FALLBACK`] in 3D. In 3D Eq. 5's `chi` exceeds 2 by the
+    /// band's curvature (2.15, 2.08, 2.03 on lattice spheres of R/dx 6, 10, 20), and the surface
+    /// pressure `chi sigma kappa / 2` the projection balances the force with carries that excess
+    /// into the jump: a sphere's Laplace jump is +10.7% / +6.1% at R/dx 6 / 10 with it, +2.5% /
+    /// +1.7% with 2. In 2D Eq. 5 gives 2.07 to 1.99 over R/dx 6 to 40 and the studies are
+    /// validated with it.
     Auto,
+    /// So that Eq. 5 holds on the current particles: `sum_band V chi |grad C_sph| / [C]` equals the
+    /// length (2D) or area (3D) of the model's interface: the reconstructed one for `rbf`, the
+    /// level set `C_sph = C_I` for `morris`.
+    Interface,
     /// A fixed value.
     Fixed(f64),
 }
 
-/// `chi` in 3D, and wherever no interface length is available: the two-phase delta function
-/// integrates to one over both sides of the interface, one phase holds about half of it.
+impl Chi {
+    /// Whether `chi` comes from the interface's measure in dimension `d`.
+    fn measured(self, d: usize) -> bool {
+        match self {
+            Chi::Interface => true,
+            Chi::Auto => d == 2,
+            Chi::Fixed(_) => false,
+        }
+    }
+}
+
+/// `chi` wherever no interface length or area is available (no band, other dimensions, `auto`
+/// in 3D): the two-phase delta function integrates to one over both sides of the interface, one
+/// phase holds about half of it.
 pub const CHI_FALLBACK: f64 = 2.0;
 
-/// `chi = length / sum_band V |grad C_sph|`.
-fn chi_from_length(length: f64, weights: &[f64], volume: f64) -> f64 {
+/// `chi = measure / sum_band V |grad C_sph|`, the measure the interface's length (2D) or area
+/// (3D).
+fn chi_from_measure(measure: f64, weights: &[f64], volume: f64) -> f64 {
     let s: f64 = weights.iter().sum::<f64>() * volume;
-    if s > 0.0 && length > 0.0 {
-        length / s
+    if s > 0.0 && measure > 0.0 {
+        measure / s
     } else {
         CHI_FALLBACK
     }
@@ -154,8 +178,8 @@ pub struct RbfCsf {
     pub chi: Chi,
     /// `chi` of the last step.
     pub last_chi: f64,
-    /// Interface length of the last step (2D; 0 where not computed).
-    pub last_length: f64,
+    /// Interface length (2D) or area (3D) of the last step (0 where not computed).
+    pub last_measure: f64,
     /// Data points of the last fit.
     pub last_data_points: usize,
 }
@@ -168,27 +192,45 @@ impl RbfCsf {
             params,
             chi,
             last_chi: f64::NAN,
-            last_length: 0.0,
+            last_measure: 0.0,
             last_data_points: 0,
         }
     }
 }
 
-/// Length of the `C_rbf = C_I` contour in 2D; `None` in other dimensions.
-fn rbf_interface_length<const D: usize>(rec: &Reconstruction<D>) -> Option<f64> {
+/// Length of the `C_rbf = C_I` contour (2D) or area of its surface (3D); `None` in other
+/// dimensions.
+fn rbf_interface_measure<const D: usize>(rec: &Reconstruction<D>) -> Option<f64> {
+    if let Some(rec3) = (rec as &dyn Any).downcast_ref::<Reconstruction<3>>() {
+        return Some(rec3.area());
+    }
     let rec2 = (rec as &dyn Any).downcast_ref::<Reconstruction<2>>()?;
     Some(rec2.contour(rec2.params.spacing / 4.0).length)
 }
 
-/// Length of the `C_sph = C_I` contour in 2D near the particles `near` (for the Morris model);
-/// `None` in other dimensions.
+/// Length (2D) or area (3D) of the `C_sph = C_I` level set near the particles `near` (for the
+/// Morris model); `None` in other dimensions. In 3D the surface is followed from the particles
+/// projected onto the level set ([`isosurface::isosurface_following`]).
 #[allow(clippy::ptr_arg)] // `Vec` rather than a slice: it is what `Any` can recognise
-fn sph_interface_length<const D: usize>(
+fn sph_interface_measure<const D: usize>(
     positions: &Vec<Vector<D>>,
     near: &[bool],
     kernel: AnyKernel,
     spacing: f64,
 ) -> Option<f64> {
+    if let Some(pos3) = (positions as &dyn Any).downcast_ref::<Vec<Vector<3>>>() {
+        let sampler = ColorSampler::new(pos3, kernel, spacing);
+        let seeds: Vec<Vector<3>> = pos3
+            .par_iter()
+            .zip(near)
+            .filter(|(_, n)| **n)
+            .filter_map(|(x, _)| sampler.project(x, color::C_INTERFACE, 2.0 * kernel.h()))
+            .collect();
+        let surface = |g: f64| {
+            isosurface::isosurface_following(|x| sampler.value(x), &seeds, g, color::C_INTERFACE)
+        };
+        return Some(isosurface::extrapolated_area(surface, spacing));
+    }
     let pos2: &[Vector<2>] = (positions as &dyn Any).downcast_ref::<Vec<Vector<2>>>()?;
     let sampler = ColorSampler::new(pos2, kernel, spacing);
     let seeds: Vec<Vector<2>> = pos2
@@ -221,10 +263,11 @@ impl<const D: usize> SurfaceTension<D> for RbfCsf {
         let volume = particles.volume();
         let chi = match self.chi {
             Chi::Fixed(c) => c,
-            Chi::Auto => match rbf_interface_length(&rec) {
-                Some(length) => {
-                    self.last_length = length;
-                    chi_from_length(length, &weights, volume)
+            m if !m.measured(D) => CHI_FALLBACK,
+            _ => match rbf_interface_measure(&rec) {
+                Some(measure) => {
+                    self.last_measure = measure;
+                    chi_from_measure(measure, &weights, volume)
                 }
                 None => CHI_FALLBACK,
             },
@@ -298,12 +341,11 @@ impl<const D: usize> SurfaceTension<D> for MorrisCsf {
             .collect();
         let chi = match self.chi {
             Chi::Fixed(c) => c,
-            Chi::Auto => {
-                match sph_interface_length(&particles.pos, &in_band, self.kernel, self.spacing) {
-                    Some(length) => chi_from_length(length, &weights, particles.volume()),
-                    None => CHI_FALLBACK,
-                }
-            }
+            m if !m.measured(D) => CHI_FALLBACK,
+            _ => match sph_interface_measure(&particles.pos, &in_band, self.kernel, self.spacing) {
+                Some(measure) => chi_from_measure(measure, &weights, particles.volume()),
+                None => CHI_FALLBACK,
+            },
         };
         self.last_chi = chi;
         let normal: Vec<Vector<D>> = grads

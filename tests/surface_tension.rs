@@ -3,6 +3,7 @@
 use meniscus::case;
 
 mod common;
+use meniscus::neighbors::NeighborList;
 use meniscus::run::{RunOptions, equivalent_radius, run};
 
 fn quiet(name: &str) -> RunOptions {
@@ -138,4 +139,54 @@ end = 3.0e-4
         100.0 * err
     );
     assert!(err < 0.05, "3D jump {p} vs {analytic}");
+}
+
+/// `chi` in 3D: 2 with `auto`, Eq. 5's with `interface` (the band's `sum V chi |grad C_sph|`
+/// equal to the reconstructed surface's area), above 2 by the band's curvature on a sphere of
+/// R/dx = 6 (measured 2.15). Morris's `interface` comes from its own level set `C_sph = C_I`.
+#[test]
+fn chi_in_3d_is_two_by_default_and_eq5_on_request() {
+    use meniscus::surface_tension::SurfaceForce;
+    let case_with = |model: &str, chi: &str| {
+        let text = format!(
+            "dimension = 3\n[fluid]\ndensity = 1000.0\nviscosity = 0.3\nsurface_tension = 0.05\n[particles]\nspacing = 1.0e-4\nshape = {{ kind = \"circle\", center = [0.0, 0.0, 0.0], radius = 6.0e-4 }}\n[surface_tension]\nmodel = \"{model}\"\nchi = \"{chi}\"\n[time]\nend = 1.0e-4\n"
+        );
+        case::parse(&text).unwrap().validate::<3>("sphere").unwrap()
+    };
+    let chi_of = |model: &str, chi: &str| {
+        let case = case_with(model, chi);
+        let mut sim = case.build();
+        let nl = NeighborList::build(&sim.particles.pos, &sim.kernel, &sim.domain);
+        let mut out = SurfaceForce::default();
+        sim.surface_tension
+            .compute(&sim.particles, &nl, &mut out)
+            .unwrap();
+        let volume = sim.particles.volume();
+        (out.chi, case, sim.particles.pos, volume)
+    };
+    for model in ["rbf", "morris"] {
+        assert_eq!(chi_of(model, "auto").0, 2.0, "{model}");
+    }
+    let (chi, case, pos, volume) = chi_of("rbf", "interface");
+    let sim = case.build();
+    let nl = NeighborList::build(&pos, &sim.kernel, &sim.domain);
+    let rec =
+        meniscus::interface::reconstruct_with_neighbors(&pos, &nl, &case.reconstruction).unwrap();
+    let band: f64 = rec
+        .grad_c_sph
+        .iter()
+        .zip(&rec.in_band)
+        .filter(|(_, b)| **b)
+        .map(|(g, _)| g.norm() * volume)
+        .sum();
+    let area = rec.area();
+    eprintln!("rbf chi = {chi:.4}, area {area:.4e}, band sum {band:.4e}");
+    assert!(
+        (chi * band / area - 1.0).abs() < 1e-9,
+        "{chi} {band} {area}"
+    );
+    assert!(chi > 2.05 && chi < 2.3, "{chi}");
+    let (chi_m, ..) = chi_of("morris", "interface");
+    eprintln!("morris chi = {chi_m:.4}");
+    assert!(chi_m > 2.0 && chi_m < 2.5, "{chi_m}");
 }

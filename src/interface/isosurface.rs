@@ -1,5 +1,5 @@
 //! Marching tetrahedra for the reconstructed interface in 3D: the triangles of a level set of a
-//! field, sampled on a sparse grid near seed points only (the 3D counterpart of
+//! field, sampled on a sparse grid in the cells it crosses only (the 3D counterpart of
 //! [`super::contour::colour_contour_near`]).
 //!
 //! Tetrahedra rather than marching cubes: six tetrahedra around each cube's main diagonal have no
@@ -33,6 +33,22 @@ impl Triangulation {
     }
 }
 
+/// The two grids of [`extrapolated_area`], in particle spacings.
+pub const AREA_GRIDS: [f64; 2] = [1.5, 2.0];
+
+/// The area of a level set from its triangulations `surface(g)` on the two grids
+/// [`AREA_GRIDS`], extrapolated to `g = 0` by their `g^2` error (Richardson). Flat triangles
+/// under a curved surface miss about `0.1 g^2` of the integral of the squared total curvature;
+/// the extrapolation removes it. Measured on the reconstruction of lattice spheres
+/// (R/dx 6, 10, 20) and 2:1:1 ellipsoids, against the extrapolation from grids of a half and one
+/// spacing: within 0.09%, 0.016% and 0.001%, at an eighth of its cost; grids of 1 and 1.5
+/// spacings are within 0.04% at twice the cost, grids of 2 and 3 within 0.44%.
+pub fn extrapolated_area(surface: impl Fn(f64) -> Triangulation + Sync, spacing: f64) -> f64 {
+    let [g1, g2] = AREA_GRIDS.map(|g| g * spacing);
+    let (a1, a2) = rayon::join(|| surface(g1).area(), || surface(g2).area());
+    a1 + (a1 - a2) / ((g2 / g1).powi(2) - 1.0)
+}
+
 type Node = (i64, i64, i64);
 
 /// The six tetrahedra of a cube around its diagonal from corner 0 to corner 7; corner `c` is at
@@ -54,42 +70,100 @@ fn corner(n: Node, c: usize) -> Node {
     )
 }
 
-/// The level set `f = level` within `reach` of the seeds, on a grid of spacing `spacing` whose
-/// nodes are multiples of it (so that the surface does not move with the seeds). `f` above the
-/// level is inside.
-pub fn isosurface_near(
+/// The level set `f = level` through the cells of the seeds, followed from cell to cell across
+/// every face on which it crosses, on a grid of spacing `spacing` whose nodes are multiples of
+/// it. Only the crossed cells are sampled: on a reconstructed sphere of R/dx 10 half the time of
+/// sampling every cell within `h` of the band particles. The seeds must lie on the level set
+/// (data points, projected particles); a component with no seed in a crossed cell is not found.
+/// `f` above the level is inside.
+pub fn isosurface_following(
     f: impl Fn(&Vector<3>) -> f64 + Sync,
     seeds: &[Vector<3>],
     spacing: f64,
-    reach: f64,
     level: f64,
 ) -> Triangulation {
     let at = |n: Node| Vector::<3>::new(n.0 as f64, n.1 as f64, n.2 as f64) * spacing;
-    let r = (reach / spacing).ceil() as i64;
-    let mut cells: HashSet<Node> = HashSet::new();
+    let mut visited: HashSet<Node> = HashSet::new();
+    let mut frontier: Vec<Node> = Vec::new();
     for x in seeds {
         let c = (x / spacing).map(f64::floor);
         let c = (c.x as i64, c.y as i64, c.z as i64);
-        for k in -r..=r {
-            for j in -r..=r {
-                for i in -r..=r {
-                    cells.insert((c.0 + i, c.1 + j, c.2 + k));
+        if visited.insert(c) {
+            frontier.push(c);
+        }
+    }
+    let mut value: HashMap<Node, f64> = HashMap::new();
+    let mut crossed: Vec<Node> = Vec::new();
+    // A seed on a node or a face may sit in a cell the surface only touches; the first round
+    // looks around such cells once.
+    let mut first = true;
+    while !frontier.is_empty() {
+        let mut fresh: Vec<Node> = frontier
+            .iter()
+            .flat_map(|&n| (0..8).map(move |c| corner(n, c)))
+            .filter(|n| !value.contains_key(n))
+            .collect();
+        fresh.sort_unstable();
+        fresh.dedup();
+        let values: Vec<f64> = fresh.par_iter().map(|&n| f(&at(n)) - level).collect();
+        value.extend(fresh.into_iter().zip(values));
+        let mut next = Vec::new();
+        for &cell in &frontier {
+            let v: [f64; 8] = std::array::from_fn(|c| value[&corner(cell, c)]);
+            if v.iter().all(|&x| x > 0.0) || v.iter().all(|&x| x <= 0.0) {
+                if first {
+                    for d in 0..27 {
+                        let nb = (
+                            cell.0 + d % 3 - 1,
+                            cell.1 + (d / 3) % 3 - 1,
+                            cell.2 + d / 9 - 1,
+                        );
+                        if visited.insert(nb) {
+                            next.push(nb);
+                        }
+                    }
+                }
+                continue;
+            }
+            crossed.push(cell);
+            // Each face as (axis, side): its four corners are those with that bit equal to side.
+            for axis in 0..3 {
+                for side in 0..2 {
+                    let on_face = (0..8).filter(|c| (c >> axis) & 1 == side);
+                    let (mut above, mut below) = (false, false);
+                    for c in on_face {
+                        if v[c] > 0.0 {
+                            above = true;
+                        } else {
+                            below = true;
+                        }
+                    }
+                    if !(above && below) {
+                        continue;
+                    }
+                    let d = if side == 1 { 1 } else { -1 };
+                    let nb = match axis {
+                        0 => (cell.0 + d, cell.1, cell.2),
+                        1 => (cell.0, cell.1 + d, cell.2),
+                        _ => (cell.0, cell.1, cell.2 + d),
+                    };
+                    if visited.insert(nb) {
+                        next.push(nb);
+                    }
                 }
             }
         }
+        frontier = next;
+        first = false;
     }
-    let mut cells: Vec<Node> = cells.into_iter().collect();
-    // A fixed order, so that the vertex numbering does not depend on the hash.
-    cells.sort_unstable();
-    let nodes: HashSet<Node> = cells
-        .iter()
-        .flat_map(|&n| (0..8).map(move |c| corner(n, c)))
-        .collect();
-    let mut nodes: Vec<Node> = nodes.into_iter().collect();
-    nodes.sort_unstable();
-    let values: Vec<f64> = nodes.par_iter().map(|&n| f(&at(n)) - level).collect();
-    let value: HashMap<Node, f64> = nodes.into_iter().zip(values).collect();
+    // A fixed order, so that the vertex numbering does not depend on the seeds' order.
+    crossed.sort_unstable();
+    triangulate(&crossed, &value, spacing)
+}
 
+/// Marching tetrahedra over `cells`, whose corners' `f - level` are in `value`.
+fn triangulate(cells: &[Node], value: &HashMap<Node, f64>, spacing: f64) -> Triangulation {
+    let at = |n: Node| Vector::<3>::new(n.0 as f64, n.1 as f64, n.2 as f64) * spacing;
     let mut out = Triangulation::default();
     let mut on_edge: HashMap<(Node, Node), usize> = HashMap::new();
     let mut vertex = |a: Node, b: Node, out: &mut Triangulation| -> usize {
@@ -101,7 +175,7 @@ pub fn isosurface_near(
             out.vertices.len() - 1
         })
     };
-    for &cell in &cells {
+    for &cell in cells {
         let v: [f64; 8] = std::array::from_fn(|c| value[&corner(cell, c)]);
         if v.iter().all(|&x| x > 0.0) || v.iter().all(|&x| x <= 0.0) {
             continue;
@@ -167,7 +241,7 @@ mod tests {
                 Vector::<3>::new(s * phi.cos(), s * phi.sin(), z) * r
             })
             .collect();
-        let tri = isosurface_near(f, &seeds, 0.1, 0.3, 0.0);
+        let tri = isosurface_following(f, &seeds, 0.1, 0.0);
         let area = tri.area();
         let exact = 4.0 * std::f64::consts::PI * r * r;
         assert!((area / exact - 1.0).abs() < 0.01, "{area} against {exact}");
@@ -186,6 +260,54 @@ mod tests {
         assert!(edges.values().all(|&k| k == 2), "closed");
         for v in &tri.vertices {
             assert!((v.norm() - r).abs() < 0.01, "{}", v.norm());
+        }
+    }
+
+    /// One seed on a component is enough: the surface is followed around the whole sphere, and
+    /// a second sphere with no seed of its own is not found; seeded, it is.
+    #[test]
+    fn one_seed_finds_its_whole_component_and_only_it() {
+        let c2 = Vector::<3>::new(3.0, 0.0, 0.0);
+        let f = |x: &Vector<3>| (1.0 - x.norm()).max(1.0 - (x - c2).norm());
+        let one = isosurface_following(f, &[Vector::<3>::new(1.0, 0.0, 0.0)], 0.1, 0.0);
+        let exact = 4.0 * std::f64::consts::PI;
+        assert!((one.area() / exact - 1.0).abs() < 0.01, "{}", one.area());
+        assert!(one.vertices.iter().all(|v| v.norm() < 1.01));
+        let seeds = [
+            Vector::<3>::new(-1.0, 0.0, 0.0),
+            c2 + Vector::<3>::new(0.0, 0.0, 1.0),
+        ];
+        let both = isosurface_following(f, &seeds, 0.1, 0.0);
+        assert!(
+            (both.area() / (2.0 * exact) - 1.0).abs() < 0.01,
+            "{}",
+            both.area()
+        );
+    }
+
+    /// The extrapolated area of spheres of radius 6, 10 and 20 spacings, centred on a node and
+    /// off it, is within 0.15%, 0.03% and 0.01% of `4 pi R^2`, where the coarser of its two grids
+    /// alone is 2-3%, 1% and 0.3% short.
+    #[test]
+    fn the_extrapolated_area_removes_the_grid_error() {
+        for (r, bound) in [(6.0, 1.5e-3), (10.0, 3e-4), (20.0, 1e-4)] {
+            for c in [Vector::<3>::zeros(), Vector::<3>::new(0.31, 0.17, 0.53)] {
+                let f = move |x: &Vector<3>| r - (x - c).norm();
+                let seeds = [c + Vector::<3>::new(0.0, 0.0, r)];
+                let exact = 4.0 * std::f64::consts::PI * r * r;
+                let coarse = isosurface_following(f, &seeds, AREA_GRIDS[1], 0.0).area();
+                let area = extrapolated_area(|g| isosurface_following(f, &seeds, g, 0.0), 1.0);
+                eprintln!(
+                    "R {r}, centre {c:?}: coarse grid {:+.3}%, extrapolated {:+.4}%",
+                    100.0 * (coarse / exact - 1.0),
+                    100.0 * (area / exact - 1.0)
+                );
+                assert!(
+                    (area / exact - 1.0).abs() < bound,
+                    "R {r}: {area} vs {exact}"
+                );
+                assert!(coarse < exact * (1.0 - 10.0 * bound), "R {r}: {coarse}");
+            }
         }
     }
 }

@@ -29,7 +29,7 @@ pub use color::{C_INTERFACE, ColorSampler};
 pub use contour::{Contour, Polyline, marching_squares};
 pub use curvature::{EvalAt, normal_and_curvature, project_to_level};
 pub use data_points::Placement;
-pub use isosurface::{Triangulation, isosurface_near};
+pub use isosurface::{Triangulation, extrapolated_area, isosurface_following};
 pub use local::{LocalParams, PartitionOfUnity};
 pub use options::{ReconstructOptions, SolverChoice};
 pub use rbf::{CubicRbf, FieldEval, RhoChoice, eta_from_rho, rho_from_eta};
@@ -300,16 +300,21 @@ impl<const D: usize> Reconstruction<D> {
 
 impl Reconstruction<3> {
     /// Marching tetrahedra of `C_rbf = C_I` on a grid of spacing `grid_spacing` (input units),
-    /// sampled within `h` of the band particles' evaluation points only
-    /// ([`isosurface::isosurface_near`]).
+    /// followed from the cells of the data points through the cells it crosses
+    /// ([`isosurface::isosurface_following`]).
     pub fn surface(&self, grid_spacing: f64) -> Triangulation {
-        isosurface::isosurface_near(
+        isosurface::isosurface_following(
             |x| self.fit.value(x),
-            &self.band_eval_points(),
+            &self.data_points,
             grid_spacing,
-            self.params.h,
             color::C_INTERFACE,
         )
+    }
+
+    /// Area of `C_rbf = C_I` (`chi = "auto"` in 3D), extrapolated from two coarse grids
+    /// ([`isosurface::extrapolated_area`]).
+    pub fn area(&self) -> f64 {
+        isosurface::extrapolated_area(|g| self.surface(g), self.params.spacing)
     }
 }
 
