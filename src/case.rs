@@ -373,6 +373,18 @@ pub enum ShapeSpec {
         center: Vec<f64>,
         semi_axes: Vec<f64>,
     },
+    /// A liquid column (jet) along `axis`, optionally perturbed by
+    /// `amplitude cos(2 pi s / wavelength)` of its radius.
+    Cylinder {
+        center: Vec<f64>,
+        radius: f64,
+        /// `"x"`, `"y"` or `"z"`.
+        axis: String,
+        length: f64,
+        #[serde(default)]
+        amplitude: f64,
+        wavelength: Option<f64>,
+    },
 }
 
 /// The shape of `spec` (named `name` in messages), checked to span at least 4 spacings and at
@@ -396,6 +408,42 @@ fn shape_of<const D: usize>(
             center: vector(&key("center"), center)?,
             semi_axes: positive_vector(&key("semi_axes"), semi_axes)?,
         },
+        ShapeSpec::Cylinder {
+            center,
+            radius,
+            axis,
+            length,
+            amplitude,
+            wavelength,
+        } => {
+            let a = match axis.as_str() {
+                "x" => 0,
+                "y" => 1,
+                "z" if D == 3 => 2,
+                other => {
+                    return Err(CaseError(format!(
+                        "{} = {other:?}: must be one of \"x\", \"y\"{}",
+                        key("axis"),
+                        if D == 3 { ", \"z\"" } else { "" }
+                    )));
+                }
+            };
+            if !(amplitude.is_finite() && amplitude.abs() < 1.0) {
+                return Err(CaseError(format!(
+                    "{} = {amplitude}: must be in (-1, 1), a fraction of the radius",
+                    key("amplitude")
+                )));
+            }
+            let length = positive(&key("length"), *length)?;
+            Shape::Cylinder {
+                center: vector(&key("center"), center)?,
+                radius: positive(&key("radius"), *radius)?,
+                axis: a,
+                length,
+                amplitude: *amplitude,
+                wavelength: positive(&key("wavelength"), wavelength.unwrap_or(length))?,
+            }
+        }
     };
     let half: Vector<D> = shape.half_extent();
     let smallest = 2.0 * half.iter().cloned().fold(f64::INFINITY, f64::min);

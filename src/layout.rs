@@ -14,6 +14,18 @@ pub enum Shape<const D: usize> {
         center: Vector<D>,
         semi_axes: Vector<D>,
     },
+    /// A liquid column along `axis` through `center`, `length` long, of radius
+    /// `radius (1 + amplitude cos(2 pi s / wavelength))` at the distance `s` from the centre
+    /// along the axis (a jet; a strip in 2D). A length that is a whole number of spacings tiles a
+    /// periodic box of that length seamlessly.
+    Cylinder {
+        center: Vector<D>,
+        radius: f64,
+        axis: usize,
+        length: f64,
+        amplitude: f64,
+        wavelength: f64,
+    },
 }
 
 impl<const D: usize> Shape<D> {
@@ -22,7 +34,8 @@ impl<const D: usize> Shape<D> {
         match self {
             Shape::Rectangle { center, .. }
             | Shape::Circle { center, .. }
-            | Shape::Ellipse { center, .. } => *center,
+            | Shape::Ellipse { center, .. }
+            | Shape::Cylinder { center, .. } => *center,
         }
     }
 
@@ -32,6 +45,17 @@ impl<const D: usize> Shape<D> {
             Shape::Rectangle { size, .. } => size * 0.5,
             Shape::Circle { radius, .. } => Vector::<D>::repeat(*radius),
             Shape::Ellipse { semi_axes, .. } => *semi_axes,
+            Shape::Cylinder {
+                radius,
+                axis,
+                length,
+                amplitude,
+                ..
+            } => {
+                let mut h = Vector::<D>::repeat(radius * (1.0 + amplitude.abs()));
+                h[*axis] = 0.5 * length;
+                h
+            }
         }
     }
 
@@ -48,6 +72,24 @@ impl<const D: usize> Shape<D> {
                     .sum::<f64>()
                     <= 1.0
             }
+            Shape::Cylinder {
+                center,
+                radius,
+                axis,
+                length,
+                amplitude,
+                wavelength,
+            } => {
+                let d = x - center;
+                let s = d[*axis];
+                let across = (0..D)
+                    .filter(|a| a != axis)
+                    .map(|a| d[a] * d[a])
+                    .sum::<f64>();
+                let r = radius
+                    * (1.0 + amplitude * (2.0 * std::f64::consts::PI * s / wavelength).cos());
+                s.abs() <= 0.5 * length && across.sqrt() <= r
+            }
         }
     }
 
@@ -59,6 +101,16 @@ impl<const D: usize> Shape<D> {
         let counts: [usize; D] = match self {
             Shape::Rectangle { size, .. } => {
                 std::array::from_fn(|a| (size[a] / dx).round().max(1.0) as usize)
+            }
+            Shape::Cylinder { axis, length, .. } => {
+                let half = self.half_extent();
+                std::array::from_fn(|a| {
+                    if a == *axis {
+                        (length / dx).round().max(1.0) as usize
+                    } else {
+                        2 * ((half[a] / dx).ceil() as usize + 1)
+                    }
+                })
             }
             _ => {
                 let half = self.half_extent();
@@ -109,5 +161,45 @@ mod tests {
             size: Vector::<3>::new(1.0, 0.5, 0.25),
         };
         assert_eq!(shape.lattice(0.125).len(), 8 * 4 * 2);
+    }
+
+    /// A column of 40 spacings holds 40 layers, each a disc of the column's area; with a
+    /// perturbation the layers' radii follow it.
+    #[test]
+    fn cylinder_lattice_has_whole_layers_and_follows_the_perturbation() {
+        let (dx, r) = (0.1, 1.0);
+        let plain = Shape::Cylinder {
+            center: Vector::<3>::zeros(),
+            radius: r,
+            axis: 2,
+            length: 4.0,
+            amplitude: 0.0,
+            wavelength: 4.0,
+        };
+        let pts = plain.lattice(dx);
+        let layers: std::collections::BTreeSet<i64> =
+            pts.iter().map(|x| (x[2] / dx).floor() as i64).collect();
+        assert_eq!(layers.len(), 40);
+        let area = pts.len() as f64 * dx * dx / 40.0;
+        assert!(
+            (area / (std::f64::consts::PI * r * r) - 1.0).abs() < 0.01,
+            "{area}"
+        );
+        let wavy = Shape::Cylinder {
+            center: Vector::<3>::zeros(),
+            radius: r,
+            axis: 2,
+            length: 4.0,
+            amplitude: 0.2,
+            wavelength: 4.0,
+        };
+        let widest = |z0: f64| {
+            wavy.lattice(dx)
+                .iter()
+                .filter(|x| (x[2] - z0).abs() < dx)
+                .map(|x| x[0].hypot(x[1]))
+                .fold(0.0, f64::max)
+        };
+        assert!(widest(0.0) > 1.1 && widest(2.0 - dx / 2.0) < 0.9);
     }
 }

@@ -25,6 +25,7 @@ pub mod neighbors;
 pub mod output;
 pub mod particle_files;
 pub mod particles;
+pub mod periodic_images;
 pub mod plot;
 pub mod projection;
 pub mod run;

@@ -126,6 +126,15 @@ enum StudyArg {
     Walls,
     Sessile,
     Capillary,
+    /// The 3D sphere's Laplace jump.
+    #[value(name = "laplace-3d")]
+    Laplace3d,
+    /// The 3D sphere's l = 2 oscillation.
+    #[value(name = "oscillation-3d")]
+    Oscillation3d,
+    /// A 3D cube relaxing to a sphere.
+    #[value(name = "cube-3d")]
+    Cube3d,
     All,
 }
 
@@ -427,12 +436,15 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
             StudyArg::Walls => "walls",
             StudyArg::Sessile => "sessile",
             StudyArg::Capillary => "capillary",
+            StudyArg::Laplace3d => "laplace-3d",
+            StudyArg::Oscillation3d => "oscillation-3d",
+            StudyArg::Cube3d => "cube-3d",
             StudyArg::All => "all",
         },
         if quick { " --quick" } else { "" }
     );
     type Study = fn(&validate::ValidateOptions) -> std::io::Result<validate::StudyOutput>;
-    let studies: [(StudyArg, &str, Study); 10] = [
+    let studies: [(StudyArg, &str, Study); 13] = [
         (StudyArg::Square, "square", validate::square),
         (StudyArg::Laplace, "laplace", validate::laplace),
         (StudyArg::Currents, "currents", validate::currents),
@@ -443,6 +455,13 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
         (StudyArg::Walls, "walls", validate::walls),
         (StudyArg::Sessile, "sessile", validate::sessile),
         (StudyArg::Capillary, "capillary", validate::capillary),
+        (StudyArg::Laplace3d, "laplace-3d", validate::laplace_3d),
+        (
+            StudyArg::Oscillation3d,
+            "oscillation-3d",
+            validate::oscillation_3d,
+        ),
+        (StudyArg::Cube3d, "cube-3d", validate::cube_3d),
     ];
     for (kind, name, f) in studies {
         if study != StudyArg::All && study != kind {

@@ -208,7 +208,25 @@ fn interface_mesh<const D: usize>(
     params: &crate::interface::ReconstructionParams,
 ) -> Result<Option<SurfaceMesh>, String> {
     let Some(walls) = &sim.walls else {
-        return SurfaceMesh::of_particles(&sim.particles.pos, params);
+        let margin =
+            crate::periodic_images::MARGIN_SUPPORTS * crate::kernel::Kernel::support(&sim.kernel);
+        let images =
+            crate::periodic_images::periodic_images(&sim.particles.pos, &sim.domain, margin);
+        let Domain::Periodic { min, max } = &sim.domain else {
+            return SurfaceMesh::of_particles(&sim.particles.pos, params);
+        };
+        if images.is_empty() {
+            return SurfaceMesh::of_particles(&sim.particles.pos, params);
+        }
+        // Across the faces of a periodic box the interface is reconstructed with the images and
+        // cut back to the box, with half a spacing to spare so that no gap opens at a face.
+        let mut all = sim.particles.pos.clone();
+        all.extend(images);
+        let slack = 0.5 * params.spacing;
+        let mesh = SurfaceMesh::of_particles(&all, params)?;
+        return Ok(mesh.map(|m| {
+            m.clipped(|p| (0..D).all(|a| p[a] >= min[a] - slack && p[a] <= max[a] + slack))
+        }));
     };
     let mut all = sim.particles.pos.clone();
     all.extend(crate::walls::wetting::wetting_images(
@@ -264,12 +282,9 @@ pub fn run_simulation<const D: usize>(
     let checkpoint_path = opts.out_dir.join(checkpoint::FILE);
     let write_frames = opts.frames && case.vtk;
     let r_center = 0.5 * equivalent_radius(sim);
-    // The interface beside each frame: runs with surface tension in free space (a periodic
-    // box's interface would need the fit to wrap).
-    let write_surfaces = write_frames
-        && case.surface
-        && case.model != case::ModelSpec::None
-        && matches!(case.domain, Domain::Free);
+    // The interface beside each frame: runs with surface tension (in a periodic box through
+    // the particles' images, as the force sees it).
+    let write_surfaces = write_frames && case.surface && case.model != case::ModelSpec::None;
     let surface_name = format!("{}_surface", case.name);
     let frame = |sim: &mut Simulation<D>,
                  series: &mut FrameSeries,

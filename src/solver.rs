@@ -4,6 +4,7 @@ use crate::Vector;
 use crate::kernel::{AnyKernel, Kernel};
 use crate::neighbors::{CellGrid, Domain, NeighborList};
 use crate::particles::Particles;
+use crate::periodic_images;
 use crate::projection::{
     CgBuffers, MultigridCache, PoissonMatrix, Preconditioner, SolveInfo, detect_free_surface,
     solve, surface_pressure, surface_pressure_mean,
@@ -306,9 +307,14 @@ impl<const D: usize> Simulation<D> {
                 self.kernel.support(),
                 &mut buf.force,
             ),
-            None => self
-                .surface_tension
-                .compute(&self.particles, &nl, &mut buf.force),
+            None => periodic_images::surface_force_periodic(
+                self.surface_tension.as_mut(),
+                &self.particles,
+                &nl,
+                &self.domain,
+                periodic_images::MARGIN_SUPPORTS * self.kernel.support(),
+                &mut buf.force,
+            ),
         };
         force.map_err(|message| SimError::SurfaceTension {
             message,

@@ -34,6 +34,35 @@ impl<const D: usize> SurfaceForce<D> {
     }
 }
 
+/// `model`'s force on `particles` computed beside `extra` points (a wall's images of the fluid,
+/// a periodic box's images across its faces), cut back to the particles. Without extra points it
+/// is the model on the particles alone, with the step's neighbour list `nl`; with them the model
+/// searches the whole set itself.
+pub fn compute_beside<const D: usize>(
+    model: &mut dyn SurfaceTension<D>,
+    particles: &Particles<D>,
+    nl: &NeighborList<D>,
+    extra: Vec<Vector<D>>,
+    out: &mut SurfaceForce<D>,
+) -> Result<(), String> {
+    if extra.is_empty() {
+        return model.compute(particles, nl, out);
+    }
+    let n = particles.len();
+    let mut pos = Vec::with_capacity(n + extra.len());
+    pos.extend_from_slice(&particles.pos);
+    pos.extend(extra);
+    let with_extra = Particles {
+        pos,
+        mass: particles.mass,
+        rho0: particles.rho0,
+        ..Particles::default()
+    };
+    model.compute(&with_extra, nl, out)?;
+    out.truncate(n);
+    Ok(())
+}
+
 /// A surface-tension model: acceleration of every particle from the current positions.
 pub trait SurfaceTension<const D: usize>: Send {
     /// Name for reports (`rbf`, `morris`, `none`).

@@ -143,3 +143,23 @@ fn default_rbf_follows_modes_3_and_4_at_r_over_dx_10() {
         assert!(err.abs() < 0.05, "mode {n}: half period error {err}");
     }
 }
+
+/// The coarse 3D check: a sphere of R/dx = 8 (2,100 particles), sigma = 0.2, mu = 0.02, strained
+/// into l = 2 by 3% and released from rest; the half period between the deformation's first two
+/// zero crossings within 5% of Lamb's `pi / sqrt(omega^2 - gamma^2)`, `omega^2 = 8 sigma /
+/// (rho R^3)`, `gamma = 5 nu / R^2`. Measured +0.8% (Morris -5.2%; rbf at R/dx 12 -2.4%,
+/// `meniscus validate oscillation-3d`).
+#[test]
+fn rbf_sphere_l2_half_period_at_r_over_dx_8_is_within_5_percent() {
+    let d = meniscus::validate::released_sphere("rbf", 0.2, 8.0, 0.03).unwrap();
+    let err = (d.half_period - d.analytic_half_period) / d.analytic_half_period;
+    eprintln!(
+        "sphere l = 2, R/dx = 8: half period {:.4e} s vs {:.4e} s ({:+.2}%), {} steps in {:.1} s",
+        d.half_period,
+        d.analytic_half_period,
+        100.0 * err,
+        d.steps,
+        d.wall_seconds
+    );
+    assert!(err.abs() < 0.05, "half period error {err}");
+}

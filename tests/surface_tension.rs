@@ -190,3 +190,50 @@ fn chi_in_3d_is_two_by_default_and_eq5_on_request() {
     eprintln!("morris chi = {chi_m:.4}");
     assert!(chi_m > 2.0 && chi_m < 2.5, "{chi_m}");
 }
+
+/// A liquid column through a periodic box, R/dx = 6 and 12 spacings long (`k R = pi`, stable):
+/// the models see the particles' periodic images across the box's faces
+/// (`periodic_images::surface_force_periodic`), so the column has no ends and its jump is the
+/// cylinder's `sigma / R`, one curvature. Without the images the reconstruction ends at the
+/// faces: +34.6%. Measured +4.2% (R/dx 10: +2.3%; Morris +11.1% and +21.8%).
+#[test]
+fn rbf_laplace_jump_of_a_periodic_column_is_within_5_percent() {
+    let text = r#"
+dimension = 3
+[fluid]
+density = 1000.0
+viscosity = 0.3
+surface_tension = 0.05
+[particles]
+spacing = 1.0e-4
+shape = { kind = "cylinder", center = [0.0, 0.0, 0.0], radius = 6.0e-4, axis = "z", length = 1.2e-3 }
+[domain]
+kind = "periodic"
+min = [-1.8e-3, -1.8e-3, -6.0e-4]
+max = [1.8e-3, 1.8e-3, 6.0e-4]
+[surface_tension]
+model = "rbf"
+[time]
+end = 3.0e-4
+"#;
+    let case = case::parse(text).unwrap().validate::<3>("column").unwrap();
+    let mut samples = Vec::new();
+    let mut radius = 0.0;
+    run(&case, &quiet("column"), |sim, _| {
+        // R from the volume per unit length.
+        let v = sim.particles.len() as f64 * sim.particles.volume() / 1.2e-3;
+        radius = (v / std::f64::consts::PI).sqrt();
+        if sim.time > 2.0e-4 {
+            samples.push(sim.center_pressure(0.5 * radius));
+        }
+    })
+    .unwrap();
+    let p = samples.iter().sum::<f64>() / samples.len() as f64;
+    let analytic = case.sigma / radius;
+    let err = (p - analytic) / analytic;
+    eprintln!(
+        "periodic column R/dx = 6: {p:.2} Pa against sigma / R = {analytic:.2} Pa ({:+.1}%)",
+        100.0 * err
+    );
+    assert!(err.abs() < 0.05, "column jump {p} vs {analytic}");
+}

@@ -18,6 +18,7 @@ pub mod oscillation;
 pub mod report;
 pub mod sessile;
 pub mod smoothing;
+pub mod sphere;
 pub mod square;
 pub mod theory;
 pub mod timestep;
@@ -37,9 +38,11 @@ pub use oscillation::{
 pub use report::write_summary;
 pub use sessile::sessile;
 pub use smoothing::smoothing;
+pub use sphere::{SphereRun, cube_3d, laplace_3d, oscillation_3d, released_sphere};
 pub use square::square;
 pub use theory::{
-    damped_period, mode_damped_period, mode_gamma, mode_omega, oscillation_gamma, oscillation_omega,
+    damped_period, mode_damped_period, mode_gamma, mode_omega, oscillation_gamma,
+    oscillation_omega, sphere_mode_damped_period, sphere_mode_gamma, sphere_mode_omega,
 };
 pub use timestep::{TIMESTEP_MULTIPLES, TIMESTEP_SIGMA, TIMESTEP_U0, capillary_time, timestep};
 pub use walls::walls;

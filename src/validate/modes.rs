@@ -6,6 +6,7 @@ use super::oscillation::{OSC_DENSITY, OscillationSpec};
 use super::theory::mode_damped_period;
 use crate::Vector;
 use crate::particles::Particles;
+use crate::solver::Simulation;
 use std::time::Instant;
 
 /// `Re((z - c)^n)` of a point `x` about `c`, `z = x + i y`.
@@ -55,6 +56,8 @@ pub struct ReleasedDrop {
     pub initial: f64,
     pub overshoot: f64,
     pub steps: usize,
+    /// Simulated time the run reached.
+    pub time: f64,
     pub wall_seconds: f64,
 }
 
@@ -97,11 +100,23 @@ pub fn released_run(spec: OscillationSpec, n: u32, eps: f64) -> Result<ReleasedD
     let base = mode_moment(&sim.particles, n) / rn;
     deform_into_mode(&mut sim.particles, n, eps, spec.radius);
     let deformation = |p: &Particles<2>| mode_moment(p, n) / rn - base;
+    run_to_second_crossing(&mut sim, deformation, n, half, spec.end)
+}
+
+/// Steps a released drop until its `deformation` has crossed zero twice (or until `end`): the
+/// time between the crossings is the half period of the mode, against `analytic_half_period`.
+pub(super) fn run_to_second_crossing<const D: usize>(
+    sim: &mut Simulation<D>,
+    deformation: impl Fn(&Particles<D>) -> f64,
+    mode: u32,
+    analytic_half_period: f64,
+    end: f64,
+) -> Result<ReleasedDrop, String> {
     let start = Instant::now();
     let initial = deformation(&sim.particles);
-    let (mut d_prev, mut t_prev, mut overshoot) = (initial, 0.0, 0.0f64);
+    let (mut d_prev, mut t_prev, mut overshoot) = (initial, sim.time, 0.0f64);
     let mut crossings = Vec::new();
-    while crossings.len() < 2 && sim.time < spec.end {
+    while crossings.len() < 2 && sim.time < end {
         sim.step().map_err(|e| e.to_string())?;
         let d = deformation(&sim.particles);
         overshoot = overshoot.min(d);
@@ -111,16 +126,17 @@ pub fn released_run(spec: OscillationSpec, n: u32, eps: f64) -> Result<ReleasedD
         (d_prev, t_prev) = (d, sim.time);
     }
     Ok(ReleasedDrop {
-        mode: n,
+        mode,
         half_period: if crossings.len() == 2 {
             crossings[1] - crossings[0]
         } else {
             f64::NAN
         },
-        analytic_half_period: half,
+        analytic_half_period,
         initial,
         overshoot,
         steps: sim.step_count,
+        time: sim.time,
         wall_seconds: start.elapsed().as_secs_f64(),
     })
 }

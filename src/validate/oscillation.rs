@@ -295,11 +295,6 @@ pub fn oscillation(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
                 tr.time.last().copied().unwrap_or(0.0),
                 tr.wall_seconds,
             );
-            out.cost.add(
-                tr.steps,
-                tr.time.last().copied().unwrap_or(0.0),
-                tr.wall_seconds,
-            );
             let lost = tr.amplitude() > MAX_LINEAR_AMPLITUDE;
             let raw_fit = if tr.error.is_none() && !lost {
                 tr.period_fit()

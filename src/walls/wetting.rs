@@ -18,7 +18,7 @@ use crate::Vector;
 use crate::kernel::{AnyKernel, Kernel};
 use crate::neighbors::{CellGrid, NeighborList};
 use crate::particles::Particles;
-use crate::surface_tension::{SurfaceForce, SurfaceTension};
+use crate::surface_tension::{SurfaceForce, SurfaceTension, compute_beside};
 use rayon::prelude::*;
 
 /// The mirror images of the fluid particles `pos` in every wall within `reach` of them
@@ -312,23 +312,7 @@ pub fn surface_force_with_walls<const D: usize>(
         return model.compute(particles, nl, out);
     }
     let images = wetting_images(walls, &particles.pos, kernel, particles.volume(), reach);
-    if images.is_empty() {
-        return model.compute(particles, nl, out);
-    }
-    let n = particles.len();
-    let mut pos = Vec::with_capacity(n + images.len());
-    pos.extend_from_slice(&particles.pos);
-    pos.extend(images);
-    let with_images = Particles {
-        pos,
-        mass: particles.mass,
-        rho0: particles.rho0,
-        ..Particles::default()
-    };
-    // The step's list is of the fluid alone; the models search the whole set themselves.
-    model.compute(&with_images, nl, out)?;
-    out.truncate(n);
-    Ok(())
+    compute_beside(model, particles, nl, images, out)
 }
 
 #[cfg(test)]
