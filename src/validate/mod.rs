@@ -11,6 +11,7 @@ pub mod capillary;
 pub mod coalescence;
 pub mod currents;
 pub mod fit;
+pub mod jet;
 pub mod laplace;
 pub mod mode2;
 pub mod modes;
