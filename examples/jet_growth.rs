@@ -2,7 +2,7 @@
 //! wavenumber, its perturbation's amplitude every ten steps and the fitted growth rate against
 //! Rayleigh's with Weber's viscous correction.
 //!
-//! `cargo run --release --example jet_growth -- MODEL KR R_OVER_DX END`, e.g.
+//! `cargo run --release --example jet_growth -- MODEL KR R_OVER_DX END [no-shifting]`, e.g.
 //! `cargo run --release --example jet_growth -- rbf 0.7 6 0.012`.
 
 use meniscus::validate::jet::{
@@ -12,8 +12,8 @@ use meniscus::validate::jet::{
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    if args.len() != 5 {
-        eprintln!("usage: jet_growth MODEL KR R_OVER_DX END");
+    if !(5..=6).contains(&args.len()) {
+        eprintln!("usage: jet_growth MODEL KR R_OVER_DX END [no-shifting]");
         std::process::exit(2);
     }
     let number = |k: usize| -> f64 {
@@ -28,6 +28,7 @@ fn main() {
         resolution: number(3),
         eps: JET_EPS,
         end: number(4),
+        shifting: args.get(5).is_none_or(|a| a != "no-shifting"),
     };
     let x = spec.wavenumber() * spec.radius();
     let run = run_jet(&spec, 0.5);

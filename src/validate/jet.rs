@@ -72,6 +72,8 @@ pub struct JetSpec {
     pub resolution: f64,
     pub eps: f64,
     pub end: f64,
+    /// Particle shifting.
+    pub shifting: bool,
 }
 
 impl JetSpec {
@@ -115,7 +117,7 @@ model = "{model}"
 [time]
 end = {end:e}
 [numerics]
-shifting = true
+shifting = {shifting}
 max_speed = {vmax:e}
 [output]
 vtk = false
@@ -126,6 +128,7 @@ vtk = false
             hl = 0.5 * l,
             model = self.model,
             end = self.end,
+            shifting = self.shifting,
         );
         case::parse(&text)
             .and_then(|c| c.validate::<3>("jet"))
