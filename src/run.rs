@@ -208,13 +208,13 @@ fn interface_mesh<const D: usize>(
     params: &crate::interface::ReconstructionParams,
 ) -> Result<Option<SurfaceMesh>, String> {
     let Some(walls) = &sim.walls else {
+        let Domain::Periodic { min, max } = &sim.domain else {
+            return SurfaceMesh::of_particles(&sim.particles.pos, params);
+        };
         let margin =
             crate::periodic_images::MARGIN_SUPPORTS * crate::kernel::Kernel::support(&sim.kernel);
         let images =
             crate::periodic_images::periodic_images(&sim.particles.pos, &sim.domain, margin);
-        let Domain::Periodic { min, max } = &sim.domain else {
-            return SurfaceMesh::of_particles(&sim.particles.pos, params);
-        };
         if images.is_empty() {
             return SurfaceMesh::of_particles(&sim.particles.pos, params);
         }

@@ -7,6 +7,40 @@ use crate::run::{equivalent_radius, run};
 use std::fmt::Write as _;
 use std::time::Instant;
 
+/// A static drop's run: its centre pressure and radius, and what the run cost.
+pub struct StaticJump {
+    /// Mean pressure within `R/2` of the centroid over the last third of the run.
+    pub pressure: f64,
+    /// The equivalent radius of the drop's area (volume in 3D).
+    pub radius: f64,
+    /// Particles.
+    pub particles: usize,
+    pub summary: crate::run::RunSummary,
+}
+
+/// Runs the static drop `case` to its end and measures its jump ([`StaticJump`]).
+pub fn static_jump<const D: usize>(
+    case: &crate::case::Case<D>,
+    dir: &std::path::Path,
+) -> std::io::Result<StaticJump> {
+    let end = case.end_time;
+    let (mut samples, mut radius, mut particles) = (Vec::new(), 0.0, 0);
+    let summary = run(case, &quiet(dir), |sim, _| {
+        radius = equivalent_radius(sim);
+        particles = sim.particles.len();
+        if sim.time > 2.0 * end / 3.0 {
+            samples.push(sim.center_pressure(0.5 * radius));
+        }
+    })
+    .map_err(std::io::Error::other)?;
+    Ok(StaticJump {
+        pressure: samples.iter().sum::<f64>() / samples.len().max(1) as f64,
+        radius,
+        particles,
+        summary,
+    })
+}
+
 /// Laplace: the steady pressure jump of static drops of several radii against `sigma / R`, with
 /// `R` from the drop's area; the pressure is the mean within `R/2` of the centroid over the last
 /// third of the run.
@@ -31,17 +65,10 @@ pub fn laplace(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             let r = ratio * dx;
             let shape = format!("{{ kind = \"circle\", center = [0.0, 0.0], radius = {r:e} }}");
             let case = drop_case(model, &shape, dx, end, 0.3);
-            let (mut samples, mut radius) = (Vec::new(), 0.0);
             let start = Instant::now();
-            let summary = run(&case, &quiet(&opts.out_dir.join("runs")), |sim, _| {
-                radius = equivalent_radius(sim);
-                if sim.time > 2.0 * end / 3.0 {
-                    samples.push(sim.center_pressure(0.5 * radius));
-                }
-            })
-            .map_err(std::io::Error::other)?;
-            out.cost.add_run(&summary);
-            let p = samples.iter().sum::<f64>() / samples.len().max(1) as f64;
+            let jump = static_jump(&case, &opts.out_dir.join("runs"))?;
+            out.cost.add_run(&jump.summary);
+            let (p, radius) = (jump.pressure, jump.radius);
             let row = Row {
                 study: "laplace".into(),
                 model: model.into(),

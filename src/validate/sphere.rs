@@ -3,6 +3,7 @@
 //! models on the same runs.
 
 use super::fit::log_log_slope;
+use super::laplace::static_jump;
 use super::modes::{ReleasedDrop, run_to_second_crossing};
 use super::oscillation::{OSC_DENSITY, OSC_RADIUS, OSC_SIGMAS, OSC_VISCOSITY};
 use super::report::{fmt_or, pct};
@@ -175,18 +176,11 @@ pub fn laplace_3d(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             spec.chi = chi.into();
             spec.end = end;
             let case = spec.case();
-            let (mut samples, mut radius, mut n) = (Vec::new(), 0.0, 0);
             let start = Instant::now();
-            let summary = run(&case, &quiet(&opts.out_dir.join("runs")), |sim, _| {
-                radius = equivalent_radius(sim);
-                n = sim.particles.len();
-                if sim.time > 2.0 * end / 3.0 {
-                    samples.push(sim.center_pressure(0.5 * radius));
-                }
-            })
-            .map_err(std::io::Error::other)?;
-            out.cost.add_run(&summary);
-            let p = samples.iter().sum::<f64>() / samples.len().max(1) as f64;
+            let jump = static_jump(&case, &opts.out_dir.join("runs"))?;
+            out.cost.add_run(&jump.summary);
+            let (p, radius, n, summary) =
+                (jump.pressure, jump.radius, jump.particles, jump.summary);
             let row = Row {
                 study: "laplace_3d".into(),
                 model: model.into(),

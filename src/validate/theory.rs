@@ -16,9 +16,15 @@ pub fn mode_gamma(n: u32, mu: f64, rho: f64, radius: f64) -> f64 {
 
 /// The damped period of mode `n`, `2 pi / sqrt(omega_n^2 - gamma_n^2)` (NaN when overdamped).
 pub fn mode_damped_period(n: u32, sigma: f64, mu: f64, rho: f64, radius: f64) -> f64 {
-    let w = mode_omega(n, sigma, rho, radius);
-    let g = mode_gamma(n, mu, rho, radius);
-    let w2 = w * w - g * g;
+    damped(
+        mode_omega(n, sigma, rho, radius),
+        mode_gamma(n, mu, rho, radius),
+    )
+}
+
+/// `2 pi / sqrt(omega^2 - gamma^2)`, NaN when overdamped.
+fn damped(omega: f64, gamma: f64) -> f64 {
+    let w2 = omega * omega - gamma * gamma;
     if w2 > 0.0 {
         2.0 * std::f64::consts::PI / w2.sqrt()
     } else {
@@ -58,12 +64,8 @@ pub fn sphere_mode_gamma(l: u32, mu: f64, rho: f64, radius: f64) -> f64 {
 /// The damped period of a sphere's mode `l`, `2 pi / sqrt(omega_l^2 - gamma_l^2)` (NaN when
 /// overdamped).
 pub fn sphere_mode_damped_period(l: u32, sigma: f64, mu: f64, rho: f64, radius: f64) -> f64 {
-    let w = sphere_mode_omega(l, sigma, rho, radius);
-    let g = sphere_mode_gamma(l, mu, rho, radius);
-    let w2 = w * w - g * g;
-    if w2 > 0.0 {
-        2.0 * std::f64::consts::PI / w2.sqrt()
-    } else {
-        f64::NAN
-    }
+    damped(
+        sphere_mode_omega(l, sigma, rho, radius),
+        sphere_mode_gamma(l, mu, rho, radius),
+    )
 }
