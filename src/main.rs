@@ -126,6 +126,9 @@ enum StudyArg {
     Walls,
     Sessile,
     Capillary,
+    /// A water column released in a tank: its surge front.
+    #[value(name = "dam-break")]
+    DamBreak,
     /// The 3D sphere's Laplace jump.
     #[value(name = "laplace-3d")]
     Laplace3d,
@@ -436,6 +439,7 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
             StudyArg::Walls => "walls",
             StudyArg::Sessile => "sessile",
             StudyArg::Capillary => "capillary",
+            StudyArg::DamBreak => "dam-break",
             StudyArg::Laplace3d => "laplace-3d",
             StudyArg::Oscillation3d => "oscillation-3d",
             StudyArg::Cube3d => "cube-3d",
@@ -444,7 +448,7 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
         if quick { " --quick" } else { "" }
     );
     type Study = fn(&validate::ValidateOptions) -> std::io::Result<validate::StudyOutput>;
-    let studies: [(StudyArg, &str, Study); 13] = [
+    let studies: [(StudyArg, &str, Study); 14] = [
         (StudyArg::Square, "square", validate::square),
         (StudyArg::Laplace, "laplace", validate::laplace),
         (StudyArg::Currents, "currents", validate::currents),
@@ -455,6 +459,7 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
         (StudyArg::Walls, "walls", validate::walls),
         (StudyArg::Sessile, "sessile", validate::sessile),
         (StudyArg::Capillary, "capillary", validate::capillary),
+        (StudyArg::DamBreak, "dam-break", validate::dam_break),
         (StudyArg::Laplace3d, "laplace-3d", validate::laplace_3d),
         (
             StudyArg::Oscillation3d,

@@ -644,6 +644,7 @@ impl<const D: usize> Simulation<D> {
                 rho,
                 &mut buf.v_tmp,
             );
+            wall_sums::renormalise_gradient(&nl_star, walls_star, volume, gravity, &mut buf.v_tmp);
             // As a gradient of v*: `v = v* - dt g_eff`.
             for ((g, b), v) in buf.v_tmp.iter_mut().zip(base).zip(&buf.v_star) {
                 *g += (v - b) / dt;

@@ -304,3 +304,80 @@ fn free_slip_plates_let_the_channel_accelerate_as_a_plug() {
     assert_eq!(in_walls, 0);
     assert!(worst < 1e-5, "{worst:e}");
 }
+
+/// The dam break in the peer's tank (`cases/dam_break.toml`, Marrone et al.'s column, H / dx = 40,
+/// 3,200 particles): the surge front follows TrixiParticles.jl's published front at the same
+/// resolution within 5% until it reaches the far wall, and no particle enters a wall. At
+/// H / dx = 20 the front is 8% behind the peer's at 40: its tongue is one or two particles thick.
+#[test]
+fn the_dam_break_front_follows_the_peer_and_no_particle_enters_a_wall() {
+    use meniscus::validate::dam_break::{
+        G, PEER_DT, PEER_EDAC_40, front_run, interpolate, marrone_case,
+    };
+    let case = marrone_case(40, 2.4);
+    let dir = std::env::temp_dir().join("meniscus_test_dam_break");
+    let r = front_run(&case, &dir).expect("the dam break runs");
+    let s = (G / 0.6).sqrt();
+    let sim: Vec<(f64, f64)> = r.front.iter().map(|&(t, x)| (t * s, x / 0.6)).collect();
+    let mut worst = 0.0f64;
+    for (k, &peer) in PEER_EDAC_40.iter().enumerate() {
+        let t = k as f64 * PEER_DT;
+        if let Some(x) = interpolate(&sim, t) {
+            eprintln!("t sqrt(g/H) = {t:.1}: x/H = {x:.4}, peer {peer:.4}");
+            worst = worst.max((x / peer - 1.0).abs());
+        }
+    }
+    eprintln!(
+        "worst {:.2}%, in walls {}, max speed {:.3} m/s",
+        100.0 * worst,
+        r.in_walls,
+        r.max_speed
+    );
+    assert!(worst < 0.05, "front {:.2}% from the peer's", 100.0 * worst);
+    assert_eq!(r.in_walls, 0, "particles entered a wall");
+    // The fastest particle is not faster than the shallow-water front, 2 sqrt(g H), by more
+    // than a tenth: nothing is shot out of the tongue.
+    assert!(
+        r.max_speed < 1.1 * 2.0 * (G * 0.6).sqrt(),
+        "max speed {}",
+        r.max_speed
+    );
+}
+
+/// A drop falling inside a tank, before it reaches the floor: the hydrostatic split is in use
+/// (walls, gravity, a free surface), and with the renormalised gradient of its solved part the
+/// drop falls at `g` (within 0.01% measured; 6% slow without the renormalisation).
+#[test]
+fn a_drop_in_a_tank_falls_at_g() {
+    let text = r#"
+dimension = 2
+gravity = [0.0, -9.81]
+[fluid]
+density = 1000.0
+viscosity = 1.0e-3
+[particles]
+spacing = 1.0e-4
+shape = { kind = "circle", center = [0.005, 0.008], radius = 1.5e-3 }
+[[walls]]
+kind = "box_inside"
+min = [0.0, 0.0]
+max = [0.01, 0.012]
+[time]
+end = 5.0e-3
+[output]
+vtk = false
+"#;
+    let case = parse(text);
+    let mut vy = Vec::new();
+    let summary = run(&case, &quiet("meniscus_test_drop_in_tank"), |sim, _| {
+        vy = sim.particles.vel.iter().map(|v| v[1]).collect();
+    })
+    .expect("the drop falls");
+    let mean = vy.iter().sum::<f64>() / vy.len() as f64;
+    let expected = -9.81 * summary.time;
+    eprintln!("mean vy {mean:.6e}, g t {expected:.6e}");
+    assert!(
+        (mean / expected - 1.0).abs() < 0.01,
+        "{mean} against {expected}"
+    );
+}

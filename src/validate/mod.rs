@@ -10,6 +10,7 @@
 pub mod capillary;
 pub mod coalescence;
 pub mod currents;
+pub mod dam_break;
 pub mod fit;
 pub mod jet;
 pub mod laplace;
@@ -28,6 +29,7 @@ pub mod walls;
 pub use capillary::capillary;
 pub use coalescence::{Merger, coalescence, coalescence_case, merge};
 pub use currents::currents;
+pub use dam_break::dam_break;
 pub use fit::{PeriodFit, fit_damped_sine, log_log_slope};
 pub use laplace::laplace;
 pub use mode2::mode2_stiffness;

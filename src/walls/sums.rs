@@ -99,6 +99,71 @@ pub fn add_pressure_gradient<const D: usize>(
     });
 }
 
+/// The least `det M_i / |M_i|_F^(D-1)` (a lower bound on the smallest singular value of a
+/// particle's gradient moment `M_i`, see [`renormalise_gradient`]) for which its inverse is
+/// applied: 0.71 in the bulk of a 2D lattice, 0.45 at a flat free surface, 0.35 in a corner; in 3D
+/// 0.33, 0.22 and 0.17. Below it the particle has too few neighbours (a droplet of spray, a sheet
+/// one particle thick) for the inverse to be more than noise.
+pub const MIN_MOMENT: f64 = 0.1;
+
+/// The determinant of a 2x2 or 3x3 matrix (nalgebra's needs bounds a `const D` lacks).
+fn determinant<const D: usize>(m: &Matrix<D>) -> f64 {
+    match D {
+        1 => m[(0, 0)],
+        2 => m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)],
+        3 => {
+            m[(0, 0)] * (m[(1, 1)] * m[(2, 2)] - m[(1, 2)] * m[(2, 1)])
+                - m[(0, 1)] * (m[(1, 0)] * m[(2, 2)] - m[(1, 2)] * m[(2, 0)])
+                + m[(0, 2)] * (m[(1, 0)] * m[(2, 1)] - m[(1, 1)] * m[(2, 0)])
+        }
+        _ => unreachable!("meniscus is 2D or 3D"),
+    }
+}
+
+/// `g_i <- M_i^-1 g_i`, `M_i = V sum_j grad W_ij (x_j - x_i)^T` over the fluid and the boundary
+/// particles (Bonet & Lok 1999), for the difference-form gradient `g` of the part of the pressure
+/// solved beside the hydrostatic pressure ([`crate::solver::Simulation::hydrostatic`]); where
+/// `M_i` is near singular ([`MIN_MOMENT`]), `g_i <- g_i - (I - M_i) gravity` instead.
+///
+/// The uncorrected gradient of a linear field is `M_i` times the exact one, so beside the exact
+/// `grad p_h` a particle whose kernel a free surface cuts feels gravity as `M_i g`: right at rest,
+/// where its pressure's gradient is `M_i rho g` too, but wrong once it moves. At the tip of a
+/// dam break's tongue, with fluid behind it and above, `M_i` has an off-diagonal part and
+/// `M_i g` pushes the tip forward; a droplet of spray (`M_i` near zero) flies on without
+/// gravity. Measured on `cases/dam_break.toml` (H / dx = 40) against the peer's front
+/// ([`crate::validate::dam_break()`]), the worst error over the run: -4.1% and -5.6% in two runs
+/// without the inverse, 0.9% and 1.1% with it; a column at rest stays at rest to rounding with
+/// either. Where the inverse is
+/// not taken, the fallback is the difference form of the whole pressure with gravity in full,
+/// under which an isolated particle falls at `g`.
+pub fn renormalise_gradient<const D: usize>(
+    nl: &crate::neighbors::NeighborList<D>,
+    wp: Option<&WallPairs<D>>,
+    volume: f64,
+    gravity: Vector<D>,
+    g: &mut [Vector<D>],
+) {
+    g.par_iter_mut().enumerate().for_each(|(i, gi)| {
+        let mut m = Matrix::<D>::zeros();
+        for p in nl.of(i) {
+            m -= p.grad_w() * p.rij().transpose();
+        }
+        if let Some(wp) = wp {
+            for p in wp.of(i) {
+                m -= p.grad_w() * p.rij().transpose();
+            }
+        }
+        m *= volume;
+        let inverse = (determinant(&m) >= MIN_MOMENT * m.norm().powi(D as i32 - 1))
+            .then(|| m.try_inverse())
+            .flatten();
+        match inverse {
+            Some(inv) => *gi = inv * *gi,
+            None => *gi -= (Matrix::<D>::identity() - m) * gravity,
+        }
+    });
+}
+
 /// The most a boundary particle's mirrored velocity may exceed the fluid particle's,
 /// `1 + d_w / d_i <= BETA_MAX`, for fluid particles very close to the wall. Morris, Fox & Zhu
 /// (1997) take 1.5; on a lattice that clips the first layer's mirror (`d_w = d_i = dx / 2`,
