@@ -119,9 +119,11 @@ pub fn martin_moyce_case(per_width: usize, scaled_end: f64) -> Case<2> {
 }
 
 /// The fewest other particles within the kernel support of a particle that counts for the front
-/// ([`front`]). In the tongue, a sheet two particles thick, each has ten or more; a droplet shed
-/// from its tip has few, and slides on at the speed it left with: counted, it sets the front
-/// alone, 6% ahead of the peer's at H / dx = 40 in one run and not in another.
+/// ([`front`]). A droplet shed from the tongue's tip has fewer, and slides on at the speed it
+/// left with: counted, it set the front alone, 6% ahead of the peer's at H / dx = 40 in one run
+/// and not in another. The tip of the tongue, a sheet one or two particles thick, has three to
+/// five: with a bound of 6 its last particles were left out and the front fell 4.5% behind (no-slip
+/// walls, before the renormalised gradient of `walls::sums::renormalise_gradient`).
 pub const FRONT_NEIGHBOURS: usize = 3;
 
 /// The surge front: the largest `x` of a particle with at least [`FRONT_NEIGHBOURS`] others
