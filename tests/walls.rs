@@ -312,21 +312,14 @@ fn free_slip_plates_let_the_channel_accelerate_as_a_plug() {
 #[test]
 fn the_dam_break_front_follows_the_peer_and_no_particle_enters_a_wall() {
     use meniscus::validate::dam_break::{
-        G, PEER_DT, PEER_EDAC_40, front_run, interpolate, marrone_case,
+        G, MARRONE_H, PEER_EDAC_40, front_run, marrone_case, peer_errors, peer_front, worst,
     };
     let case = marrone_case(40, 2.4);
     let dir = std::env::temp_dir().join("meniscus_test_dam_break");
     let r = front_run(&case, &dir).expect("the dam break runs");
-    let s = (G / 0.6).sqrt();
-    let sim: Vec<(f64, f64)> = r.front.iter().map(|&(t, x)| (t * s, x / 0.6)).collect();
-    let mut worst = 0.0f64;
-    for (k, &peer) in PEER_EDAC_40.iter().enumerate() {
-        let t = k as f64 * PEER_DT;
-        if let Some(x) = interpolate(&sim, t) {
-            eprintln!("t sqrt(g/H) = {t:.1}: x/H = {x:.4}, peer {peer:.4}");
-            worst = worst.max((x / peer - 1.0).abs());
-        }
-    }
+    let errors = peer_errors(&peer_front(&r), &PEER_EDAC_40);
+    eprintln!("errors against the peer: {errors:.4?}");
+    let worst = worst(&errors).abs();
     eprintln!(
         "worst {:.2}%, in walls {}, max speed {:.3} m/s",
         100.0 * worst,
@@ -338,7 +331,7 @@ fn the_dam_break_front_follows_the_peer_and_no_particle_enters_a_wall() {
     // The fastest particle is not faster than the shallow-water front, 2 sqrt(g H), by more
     // than a tenth: nothing is shot out of the tongue.
     assert!(
-        r.max_speed < 1.1 * 2.0 * (G * 0.6).sqrt(),
+        r.max_speed < 1.1 * 2.0 * (G * MARRONE_H).sqrt(),
         "max speed {}",
         r.max_speed
     );

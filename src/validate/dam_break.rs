@@ -95,10 +95,13 @@ pub fn dam_case(width: f64, height: f64, length: f64, top: f64, dx: f64, end: f6
         .expect("the dam-break cases are valid")
 }
 
-/// Marrone et al.'s tank with `per_height` particles over `H` = 0.6 m, to `t sqrt(g / H)` =
+/// The height `H` of Marrone et al.'s column, m.
+pub const MARRONE_H: f64 = 0.6;
+
+/// Marrone et al.'s tank with `per_height` particles over [`MARRONE_H`], to `t sqrt(g / H)` =
 /// `scaled_end`. The tank's length is a whole number of spacings, as the peer's.
 pub fn marrone_case(per_height: usize, scaled_end: f64) -> Case<2> {
-    let h = 0.6;
+    let h = MARRONE_H;
     let dx = h / per_height as f64;
     let length = (5.366 * h / dx).floor() * dx;
     dam_case(2.0 * h, h, length, 4.0 * h, dx, scaled_end / (G / h).sqrt())
@@ -154,14 +157,12 @@ pub struct FrontRun {
     pub summary: RunSummary,
 }
 
-/// Runs `case`, recording the front after every step.
+/// Runs `case`, recording the front at the start and after every step.
 pub fn front_run(case: &Case<2>, runs: &Path) -> Result<FrontRun, RunError> {
-    let start = case.build();
-    let support = start.kernel.support();
-    let mut fronts = vec![(0.0, front(&start.particles.pos, support))];
+    let mut fronts = Vec::new();
     let (mut in_walls, mut max_speed) = (0, 0.0f64);
     let summary = run(case, &quiet(runs), |sim, info| {
-        fronts.push((sim.time, front(&sim.particles.pos, support)));
+        fronts.push((sim.time, front(&sim.particles.pos, sim.kernel.support())));
         in_walls = in_walls.max(info.in_walls);
         max_speed = max_speed.max(sim.particles.max_speed());
     })?;
@@ -199,6 +200,24 @@ pub fn martin_moyce_front(run: &FrontRun, dx: f64) -> Vec<(f64, f64)> {
     run.front
         .iter()
         .map(|&(t, x)| (t * s, (x + 0.5 * dx) / a))
+        .collect()
+}
+
+/// The front of a run in the peer's variables, `(t sqrt(g / H), x / H)`.
+pub fn peer_front(run: &FrontRun) -> Vec<(f64, f64)> {
+    let s = (G / MARRONE_H).sqrt();
+    run.front
+        .iter()
+        .map(|&(t, x)| (t * s, x / MARRONE_H))
+        .collect()
+}
+
+/// The relative error `x_sim / x_peer - 1` at each of the peer's times `k PEER_DT` that the run
+/// reached, for a front from [`peer_front`] and a peer curve ([`PEER_EDAC_40`], [`PEER_EDAC_400`]).
+pub fn peer_errors(sim: &[(f64, f64)], peer: &[f64]) -> Vec<f64> {
+    peer.iter()
+        .enumerate()
+        .filter_map(|(k, &x)| interpolate(sim, k as f64 * PEER_DT).map(|xs| xs / x - 1.0))
         .collect()
 }
 
@@ -242,7 +261,8 @@ fn row(
     }
 }
 
-fn worst(e: &[f64]) -> f64 {
+/// The error of largest magnitude, with its sign (0 for none).
+pub fn worst(e: &[f64]) -> f64 {
     e.iter()
         .cloned()
         .fold(0.0, |a, b| if b.abs() > a.abs() { b } else { a })
@@ -346,17 +366,11 @@ pub fn dam_break(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         let c = marrone_case(per, 2.45);
         let r = front_run(&c, &runs).map_err(std::io::Error::other)?;
         out.cost.add_run(&r.summary);
-        let h = 0.6;
-        let s = (G / h).sqrt();
-        let sim: Vec<(f64, f64)> = r.front.iter().map(|&(t, x)| (t * s, x / h)).collect();
-        let rel = |peer: &[f64]| -> Vec<f64> {
-            peer_times
-                .iter()
-                .zip(peer)
-                .filter_map(|(&t, &x)| interpolate(&sim, t).map(|xs| xs / x - 1.0))
-                .collect()
-        };
-        let (e40, e400) = (rel(&PEER_EDAC_40), rel(&PEER_EDAC_400));
+        let sim = peer_front(&r);
+        let (e40, e400) = (
+            peer_errors(&sim, &PEER_EDAC_40),
+            peer_errors(&sim, &PEER_EDAC_400),
+        );
         let _ = writeln!(
             out.report,
             "| {per} | {} | {:+.1}% | {:+.1}% | {} | {:.2} |",
@@ -364,7 +378,7 @@ pub fn dam_break(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             100.0 * worst(&e40),
             100.0 * worst(&e400),
             r.in_walls,
-            r.max_speed / (G * h).sqrt(),
+            r.max_speed / (G * MARRONE_H).sqrt(),
         );
         for (k, (&t, &x)) in peer_times.iter().zip(&PEER_EDAC_400).enumerate() {
             if k % 4 == 0 {
@@ -421,7 +435,7 @@ mod tests {
     fn the_cases_have_the_columns_and_tanks_asked_for() {
         let m = marrone_case(40, 2.4);
         assert_eq!(m.particles().len(), 80 * 40);
-        assert!((m.end_time - 2.4 / (G / 0.6).sqrt()).abs() < 1e-12);
+        assert!((m.end_time - 2.4 / (G / MARRONE_H).sqrt()).abs() < 1e-12);
         let c = martin_moyce_case(20, 3.0);
         assert_eq!(c.particles().len(), 20 * 40);
         assert!((c.spacing - MM_WIDTH / 20.0).abs() < 1e-15);

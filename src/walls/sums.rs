@@ -133,9 +133,8 @@ fn determinant<const D: usize>(m: &Matrix<D>) -> f64 {
 /// gravity. Measured on `cases/dam_break.toml` (H / dx = 40) against the peer's front
 /// ([`crate::validate::dam_break()`]), the worst error over the run: -4.1% and -5.6% in two runs
 /// without the inverse, 0.9% and 1.1% with it; a column at rest stays at rest to rounding with
-/// either. Where the inverse is
-/// not taken, the fallback is the difference form of the whole pressure with gravity in full,
-/// under which an isolated particle falls at `g`.
+/// either. Where the inverse is not taken, the fallback is the difference form of the whole
+/// pressure with gravity in full, under which an isolated particle falls at `g`.
 pub fn renormalise_gradient<const D: usize>(
     nl: &crate::neighbors::NeighborList<D>,
     wp: Option<&WallPairs<D>>,
