@@ -122,6 +122,22 @@ pub enum WallSpec {
         slip: Slip,
         contact_angle: Option<f64>,
     },
+    /// A closed triangle mesh from an STL or OBJ file (3D), scaled by `scale` and moved by
+    /// `offset`: a solid obstacle, or with `inside = true` a container. A relative `file` is
+    /// relative to the case file's folder (to the working folder for case text).
+    Mesh {
+        file: String,
+        #[serde(default = "one")]
+        scale: f64,
+        offset: Option<Vec<f64>>,
+        #[serde(default)]
+        inside: bool,
+        min: Option<Vec<f64>>,
+        max: Option<Vec<f64>>,
+        #[serde(default)]
+        slip: Slip,
+        contact_angle: Option<f64>,
+    },
 }
 
 /// The walls of `specs` filled with boundary particles to the depth of the kernel support, or
@@ -271,6 +287,51 @@ fn walls_of<const D: usize>(
                     *slip,
                     *contact_angle,
                     periodic_bounds,
+                )
+            }
+            WallSpec::Mesh {
+                file,
+                scale,
+                offset,
+                inside,
+                min,
+                max,
+                slip,
+                contact_angle,
+            } => {
+                if D != 3 {
+                    return err(format!(
+                        "walls[{k}]: a mesh is for dimension = 3 (in 2D use a polygon)"
+                    ));
+                }
+                let scale = positive(&key("scale"), *scale)?;
+                let offset: Vector<D> = match offset {
+                    Some(o) => vector(&key("offset"), o)?,
+                    None => Vector::<D>::zeros(),
+                };
+                let mesh = crate::walls::mesh::TriangleMesh::read(
+                    Path::new(file),
+                    scale,
+                    nalgebra::Vector3::new(offset[0], offset[1], offset[2]),
+                )
+                .map_err(|e| CaseError(format!("{}: {e}", key("file"))))?;
+                if !*inside {
+                    let (lo, hi) = mesh.bounds();
+                    let thinnest = (hi - lo).min();
+                    if thinnest < support {
+                        return err(format!(
+                            "walls[{k}] is {thinnest:.3e} thick; a solid needs at least the kernel support {support:.3e}, or fluid on its two sides would see each other"
+                        ));
+                    }
+                }
+                (
+                    WallShape::Mesh {
+                        mesh: std::sync::Arc::new(mesh),
+                        inside: *inside,
+                    },
+                    *slip,
+                    *contact_angle,
+                    given_bounds(min, max)?,
                 )
             }
         };
@@ -764,7 +825,11 @@ pub struct Case<const D: usize> {
 pub fn read(path: &Path) -> Result<CaseFile, CaseError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| CaseError(format!("{}: cannot read: {e}", path.display())))?;
-    parse(&text).map_err(|e| CaseError(format!("{}: {}", path.display(), e.0)))
+    let mut file = parse(&text).map_err(|e| CaseError(format!("{}: {}", path.display(), e.0)))?;
+    if let Some(folder) = path.parent() {
+        file.resolve_paths(folder);
+    }
+    Ok(file)
 }
 
 /// Parses case-file text. A TOML or schema error becomes one line with its line number and table.
@@ -849,6 +914,18 @@ fn positive_vector<const D: usize>(field: &str, v: &[f64]) -> Result<Vector<D>, 
 pub const MAX_PARTICLES: usize = 20_000_000;
 
 impl CaseFile {
+    /// Makes the relative file names of the case (the walls' meshes) relative to `folder`, the
+    /// case file's own, so that a case runs from any working folder.
+    pub fn resolve_paths(&mut self, folder: &Path) {
+        for wall in &mut self.walls {
+            if let WallSpec::Mesh { file, .. } = wall
+                && Path::new(file).is_relative()
+            {
+                *file = folder.join(&*file).to_string_lossy().into_owned();
+            }
+        }
+    }
+
     /// Checks every field and builds the typed case. `D` must equal `self.dimension`.
     pub fn validate<const D: usize>(&self, default_name: &str) -> Result<Case<D>, CaseError> {
         if self.dimension != D {

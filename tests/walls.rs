@@ -6,7 +6,7 @@ mod support;
 
 use meniscus::case;
 use meniscus::run::run;
-use support::{parse, quiet};
+use support::{parse, quiet, refused};
 
 /// A water column 0.2 m wide and 0.4 m deep at rest in a tank, dx = 0.01 m (20 x 40 particles).
 const COLUMN: &str = r#"
@@ -134,21 +134,13 @@ fn poiseuille_flow_between_plates() {
     assert!(worst < 0.01, "profile {:.3}% off", 100.0 * worst);
 }
 
-fn refused(text: &str) -> String {
-    case::parse(text)
-        .and_then(|f| f.validate::<2>("t"))
-        .map(|_| ())
-        .expect_err("must be refused")
-        .to_string()
-}
-
 /// Bad wall input is one line naming the field.
 #[test]
 fn bad_walls_are_refused_with_one_line() {
     let base = COLUMN.replace("END", "1.0");
     let overlap = base.replace("max = [0.2, 0.6]", "max = [0.15, 0.6]");
     assert_eq!(
-        refused(&overlap),
+        refused::<2>(&overlap),
         "particles.shape overlaps walls[0]: 200 particles lie inside it or within a quarter spacing of it"
     );
     let angle = base.replace(
@@ -156,7 +148,7 @@ fn bad_walls_are_refused_with_one_line() {
         "max = [0.2, 0.6]\ncontact_angle = 180.0",
     );
     assert_eq!(
-        refused(&angle),
+        refused::<2>(&angle),
         "walls[0].contact_angle = 180: must be in (0, 180) degrees"
     );
     let thin = base.replace(
@@ -164,24 +156,24 @@ fn bad_walls_are_refused_with_one_line() {
         "[[walls]]\nkind = \"box_outside\"\nmin = [0.3, 0.0]\nmax = [0.31, 0.5]\n[[walls]]",
     );
     assert!(
-        refused(&thin).starts_with("walls[0] is 1.000e-2 thick"),
+        refused::<2>(&thin).starts_with("walls[0] is 1.000e-2 thick"),
         "{}",
-        refused(&thin)
+        refused::<2>(&thin)
     );
     let plane = base.replace(
         "[[walls]]",
         "[[walls]]\nkind = \"plane\"\npoint = [0.0, -0.1]\nnormal = [0.0, 1.0]\n[[walls]]",
     );
     assert!(
-        refused(&plane).starts_with("walls[0]: a plane needs min and max"),
+        refused::<2>(&plane).starts_with("walls[0]: a plane needs min and max"),
         "{}",
-        refused(&plane)
+        refused::<2>(&plane)
     );
     let unknown = base.replace("kind = \"box_inside\"", "kind = \"sphere\"");
     assert!(
-        refused(&unknown).contains("sphere"),
+        refused::<2>(&unknown).contains("sphere"),
         "{}",
-        refused(&unknown)
+        refused::<2>(&unknown)
     );
 }
 

@@ -10,8 +10,10 @@
 //! surface exactly half a spacing in front of its first layer, where the SPH sums put it, and
 //! makes the fluid and wall lattices one continuous lattice across an axis-aligned surface.
 
+use super::mesh::TriangleMesh;
 use crate::Vector;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// The most boundary particles one `fill` may make: beyond it the case is almost certainly a
 /// mistake in `dx` or `thickness`, and refusing is better than exhausting memory.
@@ -75,6 +77,14 @@ pub enum WallShape<const D: usize> {
     Polygon {
         /// The vertices in order around the boundary.
         vertices: Vec<Vector<D>>,
+        /// Whether the fluid is inside (a container) rather than outside (an obstacle).
+        inside: bool,
+    },
+    /// 3D only: the closed triangle mesh of an STL or OBJ file ([`TriangleMesh`]).
+    /// `inside = true`: a container, fluid inside; `false`: a solid obstacle.
+    Mesh {
+        /// The surface, shared by the copies of the shape.
+        mesh: Arc<TriangleMesh>,
         /// Whether the fluid is inside (a container) rather than outside (an obstacle).
         inside: bool,
     },
@@ -180,6 +190,13 @@ impl<const D: usize> WallShape<D> {
                 Ok(())
             }
             WallShape::Polygon { vertices, .. } => check_polygon(vertices),
+            WallShape::Mesh { .. } => {
+                if D == 3 {
+                    Ok(())
+                } else {
+                    Err(format!("a mesh is for 3 dimensions, not {D}"))
+                }
+            }
         }
     }
 
@@ -212,6 +229,13 @@ impl<const D: usize> WallShape<D> {
                 } else {
                     -dist
                 }
+            }
+            WallShape::Mesh { mesh, inside } => {
+                if D != 3 {
+                    return f64::INFINITY;
+                }
+                let d = mesh.nearest(&xyz(x)).signed;
+                if *inside { -d } else { d }
             }
         }
     }
@@ -254,6 +278,22 @@ impl<const D: usize> WallShape<D> {
                 }
                 polygon_normal(vertices, *inside, xy(x))
             }
+            WallShape::Mesh { mesh, inside } => {
+                if D != 3 {
+                    return unit_axis(0);
+                }
+                let p = xyz(x);
+                let near = mesh.nearest(&p);
+                // Off the surface, the gradient of the distance; on it, the feature's normal.
+                let outward = if near.distance > 1e-12 * (mesh.bounds().1 - mesh.bounds().0).norm()
+                {
+                    (p - near.point) * (near.signed.signum() / near.distance)
+                } else {
+                    near.normal
+                };
+                let n = Vector::<D>::from_fn(|i, _| outward[i]);
+                if *inside { -n } else { n }
+            }
         }
     }
 
@@ -276,7 +316,7 @@ impl<const D: usize> WallShape<D> {
         // (image, the distance of `x` and of the image from the feature reflected through)
         let mut candidates: Vec<(Vector<D>, f64)> = Vec::new();
         match self {
-            WallShape::Plane { .. } | WallShape::Cylinder { .. } => {
+            WallShape::Plane { .. } | WallShape::Cylinder { .. } | WallShape::Mesh { .. } => {
                 candidates.push((x - self.normal(x) * (2.0 * d), d));
             }
             WallShape::BoxInside { min, max } | WallShape::BoxOutside { min, max } => {
@@ -386,6 +426,9 @@ impl<const D: usize> WallShape<D> {
     /// - `Polygon`: the lattice `min + (k + 1/2) dx` from the vertices' bounding-box min corner,
     ///   over that box (obstacle) or that box grown by `thickness` (container), keeping signed
     ///   distance in `[-thickness, 0)`; a container's convex corners are therefore rounded.
+    /// - `Mesh`: the same from the mesh's bounding-box min corner, over that box (obstacle) or that
+    ///   box grown by `thickness` (container). The surface is off the lattice wherever it is not
+    ///   axis-aligned on a lattice offset (see `docs/method.md`, walls off the lattice).
     ///
     /// `bounds`, where given to a finite shape (box, polygon, 2D disc), clips its points in
     /// every axis (e.g. a periodic channel from a box's two faces). Bounds are inclusive.
@@ -427,6 +470,7 @@ impl<const D: usize> WallShape<D> {
             WallShape::Polygon { vertices, inside } => {
                 lattice.polygon(self, vertices, *inside, bounds.as_ref())
             }
+            WallShape::Mesh { mesh, inside } => lattice.mesh(self, mesh, *inside, bounds.as_ref()),
         }
     }
 }
@@ -691,6 +735,49 @@ impl Lattice {
         Ok(points)
     }
 
+    fn mesh<const D: usize>(
+        &self,
+        shape: &WallShape<D>,
+        mesh: &TriangleMesh,
+        inside: bool,
+        bounds: Option<&(Vector<D>, Vector<D>)>,
+    ) -> Result<Vec<Vector<D>>, String> {
+        let t = self.thickness;
+        let (m_lo, m_hi) = mesh.bounds();
+        let b_min = Vector::<D>::from_fn(|i, _| m_lo[i]);
+        let grow = if inside { t } else { 0.0 };
+        let mut lo = [0; D];
+        let mut hi = [0; D];
+        let mut examined = 1.0;
+        for i in 0..D {
+            (lo[i], hi[i]) = self.range(m_lo[i], m_lo[i] - grow, m_hi[i] + grow);
+            examined *= range_len((lo[i], hi[i]));
+        }
+        // A shell of depth t under the surface, in lattice cells.
+        let band = mesh.area() * (t / self.dx + 1.0) / (self.dx * self.dx);
+        check_size(band.min(examined), examined)?;
+        // Slab by slab along the last axis, in parallel: each lattice point costs a search of
+        // the mesh's hierarchy.
+        use rayon::prelude::*;
+        let last = D - 1;
+        let slabs: Vec<Vec<Vector<D>>> = (lo[last]..=hi[last])
+            .into_par_iter()
+            .map(|k| {
+                let (mut slab_lo, mut slab_hi) = (lo, hi);
+                slab_lo[last] = k;
+                slab_hi[last] = k;
+                let mut points = Vec::new();
+                for_each_lattice_point(&b_min, self.dx, &slab_lo, &slab_hi, |x| {
+                    if in_bounds(&x, bounds, self) && self.in_band(shape.signed_distance(&x)) {
+                        points.push(x);
+                    }
+                });
+                points
+            })
+            .collect();
+        Ok(slabs.concat())
+    }
+
     /// Whether a signed distance lies in `[-thickness, 0)`, up to rounding.
     fn in_band(&self, sdf: f64) -> bool {
         sdf < -self.eps() && sdf >= -self.thickness - self.eps()
@@ -891,6 +978,10 @@ fn radial<const D: usize>(center: &Vector<D>, axis: &Vector<D>, x: &Vector<D>) -
 }
 
 // Polygons exist only in 2D; these helpers are called only when D == 2.
+
+fn xyz<const D: usize>(v: &Vector<D>) -> nalgebra::Vector3<f64> {
+    nalgebra::Vector3::new(v[0], v[1], v[2])
+}
 
 fn xy<const D: usize>(v: &Vector<D>) -> [f64; 2] {
     [v[0], v[1]]

@@ -26,6 +26,7 @@
 //!   liquid through each wall and its interface at the wall's contact angle ([`wetting`]).
 
 pub mod geometry;
+pub mod mesh;
 pub mod pairs;
 pub mod sums;
 pub mod wetting;

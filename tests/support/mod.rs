@@ -26,3 +26,14 @@ pub fn slope(x: &[f64], y: &[f64]) -> f64 {
     let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
     sxy / sxx
 }
+
+/// The one-line error of case text that must be refused, as a `D`-dimensional case.
+// Only the wall tests use it; each test file compiles this module on its own.
+#[allow(dead_code)]
+pub fn refused<const D: usize>(text: &str) -> String {
+    case::parse(text)
+        .and_then(|f| f.validate::<D>("t"))
+        .map(|_| ())
+        .expect_err("must be refused")
+        .to_string()
+}
