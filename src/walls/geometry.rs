@@ -285,8 +285,8 @@ impl<const D: usize> WallShape<D> {
                 let p = xyz(x);
                 let near = mesh.nearest(&p);
                 // Off the surface, the gradient of the distance; on it, the feature's normal.
-                let outward = if near.distance > 1e-12 * (mesh.bounds().1 - mesh.bounds().0).norm()
-                {
+                let (lo, hi) = mesh.bounds();
+                let outward = if near.distance > 1e-12 * (hi - lo).norm() {
                     (p - near.point) * (near.signed.signum() / near.distance)
                 } else {
                     near.normal

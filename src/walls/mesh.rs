@@ -165,13 +165,7 @@ impl TriangleMesh {
             ));
         }
         check_closed(&vertices, &triangles, source)?;
-        let volume: f64 = triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| vertices[i as usize]);
-                a.dot(&b.cross(&c)) / 6.0
-            })
-            .sum();
+        let volume = signed_volume(&vertices, &triangles);
         let (lo, hi) = bounding_box(&vertices);
         if volume.abs() <= 1e-12 * (hi - lo).norm().powi(3) {
             return Err(format!("{source}: the mesh encloses no volume"));
@@ -266,13 +260,7 @@ impl TriangleMesh {
 
     /// The enclosed volume.
     pub fn volume(&self) -> f64 {
-        self.triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| self.vertices[i as usize]);
-                a.dot(&b.cross(&c)) / 6.0
-            })
-            .sum()
+        signed_volume(&self.vertices, &self.triangles)
     }
 
     /// The nearest point of the surface to `x`, with the signed distance (negative inside).
@@ -404,6 +392,17 @@ fn weld(vertices: Vec<V3>, triangles: Vec<[u32; 3]>) -> (Vec<V3>, Vec<[u32; 3]>)
         .map(|t| t.map(|i| map[i as usize]))
         .collect();
     (merged, triangles)
+}
+
+/// The volume the triangles enclose, positive for outward triangles (the divergence theorem).
+fn signed_volume(vertices: &[V3], triangles: &[[u32; 3]]) -> f64 {
+    triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| vertices[i as usize]);
+            a.dot(&b.cross(&c)) / 6.0
+        })
+        .sum()
 }
 
 fn bounding_box(vertices: &[V3]) -> (V3, V3) {
