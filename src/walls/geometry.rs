@@ -411,9 +411,11 @@ impl<const D: usize> WallShape<D> {
     ///   axis, every axis otherwise). For an axis-aligned normal the in-plane lattice is anchored
     ///   at `bounds.0`, so a periodic length `n dx` gets exactly `n` points per layer per axis;
     ///   otherwise it is anchored at `point`.
-    /// - `BoxInside`: the lattice `min + (k + 1/2) dx` around the box, keeping the points
-    ///   outside it whose largest per-axis excess is at most `thickness`: the corners are
-    ///   filled square (a corner point may then be up to `thickness * sqrt(D)` deep).
+    /// - `BoxInside`: per axis, the layers `min - (k + 1/2) dx` and `max + (k + 1/2) dx` to the
+    ///   depth `thickness` and the lattice `min + (k + 1/2) dx` between them; the points outside
+    ///   the box on their product. Each face's first layer is half a spacing behind it whatever
+    ///   the box's size, and the corners are filled square (a corner point may then be up to
+    ///   `thickness * sqrt(D)` deep).
     /// - `BoxOutside`: the lattice `min + (k + 1/2) dx` inside the box, a hollow shell of
     ///   `thickness` (a box thinner than `2 thickness` is filled completely).
     /// - `Cylinder`: rings at radius `R + (k + 1/2) dx` (pipe) or `R - (k + 1/2) dx` (obstacle)
@@ -571,23 +573,39 @@ impl Lattice {
         max: &Vector<D>,
         bounds: Option<&(Vector<D>, Vector<D>)>,
     ) -> Result<Vec<Vector<D>>, String> {
-        let t = self.thickness;
-        let mut lo = [0; D];
-        let mut hi = [0; D];
-        let (mut all, mut interior) = (1.0, 1.0);
-        for i in 0..D {
-            (lo[i], hi[i]) = self.range(min[i], min[i] - t, max[i] + t);
-            all *= range_len((lo[i], hi[i]));
-            interior *= range_len(self.range(min[i], min[i], max[i]));
-        }
+        // Each face's layers lie at (k + 1/2) dx behind that face, so that a tank whose size is
+        // not a whole number of spacings still has its far faces' first layer half a spacing
+        // behind them; along the box the lattice is the fluid's, anchored at `min`.
+        let layers = self.layers();
+        let coordinates: Vec<(Vec<f64>, Vec<bool>)> = (0..D)
+            .map(|i| {
+                let (k_lo, k_hi) = self.range(min[i], min[i], max[i]);
+                let below = (0..layers)
+                    .rev()
+                    .map(|k| min[i] - (k as f64 + 0.5) * self.dx);
+                let along = (k_lo..=k_hi).map(|k| min[i] + (k as f64 + 0.5) * self.dx);
+                let above = (0..layers).map(|k| max[i] + (k as f64 + 0.5) * self.dx);
+                let outside = std::iter::repeat_n(true, layers)
+                    .chain(std::iter::repeat_n(false, range_len((k_lo, k_hi)) as usize))
+                    .chain(std::iter::repeat_n(true, layers));
+                (below.chain(along).chain(above).collect(), outside.collect())
+            })
+            .collect();
+        let all: f64 = coordinates.iter().map(|(c, _)| c.len() as f64).product();
+        let interior: f64 = coordinates
+            .iter()
+            .map(|(_, out)| out.iter().filter(|&&o| !o).count() as f64)
+            .product();
         check_size(all - interior, all)?;
+        let lo = [0i64; D];
+        let hi: [i64; D] = std::array::from_fn(|i| coordinates[i].0.len() as i64 - 1);
         let mut points = Vec::new();
-        for_each_lattice_point(min, self.dx, &lo, &hi, |x| {
-            // The largest per-axis excess, not the Euclidean distance, so that the corners of
-            // a tank are filled square.
-            let excess = box_excess(min, max, &x).max();
-            if excess > self.eps() && excess <= t + self.eps() && in_bounds(&x, bounds, self) {
-                points.push(x);
+        for_each_index(&lo, &hi, |k| {
+            if (0..D).any(|i| coordinates[i].1[k[i] as usize]) {
+                let x = Vector::<D>::from_fn(|i, _| coordinates[i].0[k[i] as usize]);
+                if in_bounds(&x, bounds, self) {
+                    points.push(x);
+                }
             }
         });
         Ok(points)
@@ -1584,6 +1602,47 @@ mod tests {
                 .iter()
                 .any(|x| close(x.x, -0.125) && close(x.y, 0.625))
         );
+    }
+
+    #[test]
+    fn tank_off_the_lattice_has_every_first_layer_half_a_spacing_behind() {
+        // 1.013 x 0.5071 is 20.26 x 10.142 spacings: the far faces are off the lattice.
+        let (dx, t) = (0.05, 0.15);
+        for (min, max) in [
+            (v2(0.0, 0.0), v2(1.013, 0.5071)),
+            (v2(-0.0123, 0.004), v2(0.9871, 0.5)),
+        ] {
+            let tank = WallShape::BoxInside { min, max };
+            let points = tank.fill(dx, t, None).unwrap();
+            // Beside each face (within the box along it), the layers at (k + 1/2) dx.
+            for axis in 0..2 {
+                let beside = |x: &V2| (min[1 - axis]..=max[1 - axis]).contains(&x[1 - axis]);
+                for (face, outward) in [(min[axis], -1.0), (max[axis], 1.0)] {
+                    let mut depths: Vec<f64> = points
+                        .iter()
+                        .filter(|x| beside(x) && (x[axis] - face) * outward > 0.0)
+                        .map(|x| (x[axis] - face) * outward)
+                        .collect();
+                    depths.sort_by(f64::total_cmp);
+                    depths.dedup_by(|a, b| close(*a, *b));
+                    assert_eq!(depths.len(), 3, "{min:?} {max:?} axis {axis}");
+                    for (k, d) in depths.iter().enumerate() {
+                        assert!(close(*d, (k as f64 + 0.5) * dx), "{d} at layer {k}");
+                    }
+                }
+            }
+            // Along the box the lattice is the fluid's, anchored at `min`; the count follows.
+            let (nx, ny) = (20, 10);
+            assert_eq!(points.len(), (nx + 6) * (ny + 6) - nx * ny);
+            assert!(points.iter().all(|x| tank.signed_distance(x) < 0.0));
+            let bottom = points
+                .iter()
+                .filter(|x| (min.x..=max.x).contains(&x.x) && x.y < min.y);
+            assert!(bottom.into_iter().all(|x| {
+                let k = (x.x - min.x) / dx - 0.5;
+                close(k, k.round())
+            }));
+        }
     }
 
     #[test]
