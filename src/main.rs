@@ -125,6 +125,9 @@ enum StudyArg {
     Coalescence,
     Walls,
     Sessile,
+    /// A drop on a plane in 3D: its contact angle.
+    #[value(name = "sessile-3d")]
+    Sessile3d,
     Capillary,
     /// A water column released in a tank: its surge front.
     #[value(name = "dam-break")]
@@ -438,6 +441,7 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
             StudyArg::Coalescence => "coalescence",
             StudyArg::Walls => "walls",
             StudyArg::Sessile => "sessile",
+            StudyArg::Sessile3d => "sessile-3d",
             StudyArg::Capillary => "capillary",
             StudyArg::DamBreak => "dam-break",
             StudyArg::Laplace3d => "laplace-3d",
@@ -448,7 +452,7 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
         if quick { " --quick" } else { "" }
     );
     type Study = fn(&validate::ValidateOptions) -> std::io::Result<validate::StudyOutput>;
-    let studies: [(StudyArg, &str, Study); 14] = [
+    let studies: [(StudyArg, &str, Study); 15] = [
         (StudyArg::Square, "square", validate::square),
         (StudyArg::Laplace, "laplace", validate::laplace),
         (StudyArg::Currents, "currents", validate::currents),
@@ -467,6 +471,7 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
             validate::oscillation_3d,
         ),
         (StudyArg::Cube3d, "cube-3d", validate::cube_3d),
+        (StudyArg::Sessile3d, "sessile-3d", validate::sessile_3d),
     ];
     for (kind, name, f) in studies {
         if study != StudyArg::All && study != kind {

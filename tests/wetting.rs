@@ -3,9 +3,9 @@
 //! plane relaxes to the cap of the wall's contact angle.
 
 use meniscus::Vector;
-use meniscus::interface::{self, ReconstructionParams};
+use meniscus::interface::{self, Reconstruction, ReconstructionParams};
 use meniscus::kernel::{AnyKernel, Kernel};
-use meniscus::validate::sessile::{SessileSpec, measure_cap, run_sessile};
+use meniscus::validate::sessile::{CapInterface, SessileSpec, measure_cap, run_sessile};
 use meniscus::walls::Slip;
 use meniscus::walls::wetting::{mirror_particles, wetting_images};
 
@@ -15,7 +15,7 @@ use meniscus::walls::wetting::{mirror_particles, wetting_images};
 #[test]
 fn the_mirror_removes_the_liquid_solid_interface() {
     let spec = SessileSpec::new(60.0, "rbf", 1e-4, 600.0, 1e-3);
-    let case = spec.case();
+    let case = spec.case::<2>();
     let walls = case.walls.clone().unwrap();
     let sim = case.build();
     let pos = sim.particles.pos.clone();
@@ -66,7 +66,7 @@ fn lattice_caps_measure_their_angles() {
             .filter(|x| (x - Vector::<2>::new(0.0, yc)).norm() < r)
             .collect();
         let spec = SessileSpec::new(angle, "rbf", dx, pos.len() as f64, 1e-3);
-        let case = spec.case();
+        let case = spec.case::<2>();
         let s = measure_cap(&pos, case.walls.as_ref().unwrap(), &case.reconstruction).unwrap();
         println!(
             "lattice cap {angle}: from H, B {:.2}, fitted {:.2}, R {:.4}",
@@ -93,15 +93,18 @@ fn lattice_caps_measure_their_angles() {
 }
 
 /// The final (from H and B, fitted) angles and the most particles in the wall of `spec`'s run.
-fn settle(spec: SessileSpec) -> (f64, f64, usize) {
+fn settle<const D: usize>(spec: SessileSpec) -> (f64, f64, usize)
+where
+    Reconstruction<D>: CapInterface<D>,
+{
     let dir = std::env::temp_dir().join(format!(
-        "meniscus_wetting_{}_{}_{}_{:?}",
+        "meniscus_wetting_{D}d_{}_{}_{}_{:?}",
         spec.angle, spec.released_as, spec.cells, spec.slip
     ));
-    let r = run_sessile(&spec, &dir).unwrap();
+    let r = run_sessile::<D>(&spec, &dir).unwrap();
     let s = r.shape.unwrap();
     println!(
-        "{} degrees (released as {}, {:?}), R/dx {:.1}: from H, B {:.2}, fitted {:.2}, R {:.4}, p R / sigma {:.3}, {} steps",
+        "{D}D, {} degrees (released as {}, {:?}), R/dx {:.1}: from H, B {:.2}, fitted {:.2}, R {:.4}, p R / sigma {:.3}, {} steps",
         spec.angle,
         spec.released_as,
         spec.slip,
@@ -122,8 +125,8 @@ fn settle(spec: SessileSpec) -> (f64, f64, usize) {
 /// measure's error and one degree.
 #[test]
 fn drops_settle_at_the_walls_contact_angle() {
-    let (a60, _, w60) = settle(SessileSpec::new(60.0, "rbf", 2e-4, 240.0, 0.1));
-    let (a120, _, w120) = settle(SessileSpec::new(120.0, "rbf", 2e-4, 240.0, 0.1));
+    let (a60, _, w60) = settle::<2>(SessileSpec::new(60.0, "rbf", 2e-4, 240.0, 0.1));
+    let (a120, _, w120) = settle::<2>(SessileSpec::new(120.0, "rbf", 2e-4, 240.0, 0.1));
     assert_eq!((w60, w120), (0, 0));
     assert!((a60 - 60.0).abs() < 3.0, "60: {a60}");
     assert!((a120 - 120.0).abs() < 3.0, "120: {a120}");
@@ -139,7 +142,7 @@ fn a_released_drop_spreads_to_the_walls_angle() {
         slip: Slip::FreeSlip,
         ..SessileSpec::new(60.0, "rbf", 2e-4, 240.0, 0.1)
     };
-    let (a, _, in_walls) = settle(spec);
+    let (a, _, in_walls) = settle::<2>(spec);
     assert_eq!(in_walls, 0);
     assert!((a - 60.0).abs() < 4.0, "{a}");
 }
@@ -151,8 +154,84 @@ fn a_released_drop_spreads_to_the_walls_angle() {
 #[ignore = "not met: 92.6 degrees at R/dx 23 on a wall of 90 (bound 2 degrees)"]
 fn a_drop_on_a_wall_of_ninety_degrees_is_a_half_disc() {
     for (dx, cells) in [(2e-4, 240.0), (1e-4, 800.0)] {
-        let (a, _, in_walls) = settle(SessileSpec::new(90.0, "rbf", dx, cells, 0.05));
+        let (a, _, in_walls) = settle::<2>(SessileSpec::new(90.0, "rbf", dx, cells, 0.05));
         assert_eq!(in_walls, 0);
         assert!((a - 90.0).abs() < 2.0, "{a}");
     }
+}
+
+/// The measure on 3D lattice caps (the measure, not the solver). At 90 degrees the angle from the
+/// volume on the base is within 1 degree at R/dx 6 (the 3D test's size; 90.18) and 10 (89.91);
+/// at R/dx 10 the fitted sphere's within 2 degrees at 60, 90 and 120 (59.18, 90.23, 118.34).
+/// Printed, not held: the height and base (85.9 at R/dx 6, 90 degrees; 63.2 and 115.9 at R/dx
+/// 10), and any measure of a cap three spacings high (R/dx 6, 60 degrees: the mirrored lens's
+/// kink moves the wall crossing inward, the base reads 10% short, and no arc lies a support up).
+#[test]
+fn lattice_caps_3d_measure_their_angles() {
+    let dx = 1e-4;
+    for (r_dx, angle, held) in [
+        (6.0, 60.0f64, false),
+        (6.0, 90.0, true),
+        (6.0, 120.0, false),
+        (10.0, 60.0, true),
+        (10.0, 90.0, true),
+        (10.0, 120.0, true),
+    ] {
+        let theta = angle.to_radians();
+        let r = r_dx * dx;
+        let zc = -r * theta.cos();
+        let n = 2 * r_dx as i64 + 2;
+        let pos: Vec<Vector<3>> = (-n..n)
+            .flat_map(|i| (-n..n).flat_map(move |j| (0..n).map(move |k| (i, j, k))))
+            .map(|(i, j, k)| Vector::<3>::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * dx)
+            .filter(|x| (x - Vector::<3>::new(0.0, 0.0, zc)).norm() < r)
+            .collect();
+        let spec = SessileSpec::new(angle, "rbf", dx, pos.len() as f64, 1e-3);
+        let case = spec.case::<3>();
+        let s = measure_cap(&pos, case.walls.as_ref().unwrap(), &case.reconstruction).unwrap();
+        println!(
+            "3D lattice cap R/dx {r_dx}, {angle}: from H, B {:.2}, from V, B {:.2}, fitted {:.2}, R {:.4}",
+            s.angle_shape,
+            s.angle_volume,
+            s.angle_fit,
+            s.radius_fit / r
+        );
+        if held {
+            if angle == 90.0 {
+                assert!(
+                    (s.angle_volume - angle).abs() < 1.0,
+                    "{r_dx} {angle}: {s:?}"
+                );
+            }
+            if r_dx == 10.0 {
+                assert!((s.angle_fit - angle).abs() < 2.0, "{r_dx} {angle}: {s:?}");
+            }
+        }
+    }
+}
+
+/// A 3D drop on a no-slip wall of 90 degrees, released as a box of the hemisphere's base and
+/// volume (R/dx 6), settles within 3 degrees of the wall's angle (the 3D bound) by the
+/// angle of its volume on its base (the measure good to 1 degree on lattice caps of this size),
+/// its pressure within 5% of `2 sigma / R`, no particle in the wall. Measured 90.98 degrees and
+/// 1.019 (88.07 from height and base, which read 85.9 on the lattice hemisphere).
+#[test]
+fn a_3d_drop_settles_at_the_walls_angle() {
+    let spec = SessileSpec::new(90.0, "rbf", 3e-4, 450.0, 0.1);
+    let dir = std::env::temp_dir().join("meniscus_wetting_3d_90");
+    let r = run_sessile::<3>(&spec, &dir).unwrap();
+    let s = r.shape.unwrap();
+    let jump = r.pressure * r.radius / (2.0 * meniscus::validate::sessile::SIGMA);
+    println!(
+        "3D, 90 degrees, R/dx {:.1}: from H, B {:.2}, from V, B {:.2}, fitted {:.2}, R {:.4}, p / (2 sigma / R) {jump:.3}, {} steps",
+        r.radius / spec.dx,
+        s.angle_shape,
+        s.angle_volume,
+        s.angle_fit,
+        s.radius_fit / r.radius,
+        r.steps
+    );
+    assert_eq!(r.in_walls, 0);
+    assert!((s.angle_volume - 90.0).abs() < 3.0, "{s:?}");
+    assert!((jump - 1.0).abs() < 0.05, "{jump}");
 }

@@ -39,7 +39,7 @@ pub use oscillation::{
     OSC_U0_REF, OSC_VISCOSITY, OscillationSpec, OscillationTrace, oscillation, run_oscillation,
 };
 pub use report::write_summary;
-pub use sessile::sessile;
+pub use sessile::{sessile, sessile_3d};
 pub use smoothing::smoothing;
 pub use sphere::{SphereRun, cube_3d, laplace_3d, oscillation_3d, released_sphere};
 pub use square::square;
