@@ -62,35 +62,8 @@ const TETS: [[usize; 4]; 6] = [
     [0, 5, 1, 7],
 ];
 
-/// Cells a level set is followed beyond the seeds' bounding box.
-const FOLLOW_MARGIN: i64 = 8;
-
-/// The cells of the seeds' bounding box grown by [`FOLLOW_MARGIN`].
-fn seed_box(seeds: &[Vector<3>], spacing: f64) -> (Node, Node) {
-    let cell = |x: f64| (x / spacing).floor() as i64;
-    let (mut lo, mut hi) = (
-        (i64::MAX, i64::MAX, i64::MAX),
-        (i64::MIN, i64::MIN, i64::MIN),
-    );
-    for x in seeds {
-        let c = (cell(x.x), cell(x.y), cell(x.z));
-        lo = (lo.0.min(c.0), lo.1.min(c.1), lo.2.min(c.2));
-        hi = (hi.0.max(c.0), hi.1.max(c.1), hi.2.max(c.2));
-    }
-    let m = FOLLOW_MARGIN;
-    (
-        (
-            lo.0.saturating_sub(m),
-            lo.1.saturating_sub(m),
-            lo.2.saturating_sub(m),
-        ),
-        (
-            hi.0.saturating_add(m),
-            hi.1.saturating_add(m),
-            hi.2.saturating_add(m),
-        ),
-    )
-}
+/// The most cells a level set is followed through (about 2 GB of samples).
+const MAX_CELLS: usize = 20_000_000;
 
 fn corner(n: Node, c: usize) -> Node {
     (
@@ -105,7 +78,7 @@ fn corner(n: Node, c: usize) -> Node {
 /// it. Only the crossed cells are sampled: on a reconstructed sphere of R/dx 10 half the time of
 /// sampling every cell within `h` of the band particles. The seeds must lie on the level set
 /// (data points, projected particles); a component with no seed in a crossed cell is not found,
-/// and the following stops 8 cells beyond the seeds' bounding box. `f` above the level is inside.
+/// and the following stops after 20 million cells. `f` above the level is inside.
 pub fn isosurface_following(
     f: impl Fn(&Vector<3>) -> f64 + Sync,
     seeds: &[Vector<3>],
@@ -113,13 +86,8 @@ pub fn isosurface_following(
     level: f64,
 ) -> Triangulation {
     let at = |n: Node| Vector::<3>::new(n.0 as f64, n.1 as f64, n.2 as f64) * spacing;
-    // The interface lies at the seeds (data points on it); a fit gone wild between or beyond
-    // them can have a level set without end (a broken-up drop's), so the following stays within
-    // the seeds' bounding box grown by a few cells.
-    let (lo, hi) = seed_box(seeds, spacing);
-    let inside = |n: &Node| {
-        (lo.0..=hi.0).contains(&n.0) && (lo.1..=hi.1).contains(&n.1) && (lo.2..=hi.2).contains(&n.2)
-    };
+    // A fit gone wild (a broken-up drop's) can have a level set without end; the following
+    // stops at a number of cells far above any interface's.
     let mut visited: HashSet<Node> = HashSet::new();
     let mut frontier: Vec<Node> = Vec::new();
     for x in seeds {
@@ -155,7 +123,7 @@ pub fn isosurface_following(
                             cell.1 + (d / 3) % 3 - 1,
                             cell.2 + d / 9 - 1,
                         );
-                        if inside(&nb) && visited.insert(nb) {
+                        if visited.len() < MAX_CELLS && visited.insert(nb) {
                             next.push(nb);
                         }
                     }
@@ -184,7 +152,7 @@ pub fn isosurface_following(
                         1 => (cell.0, cell.1 + d, cell.2),
                         _ => (cell.0, cell.1, cell.2 + d),
                     };
-                    if inside(&nb) && visited.insert(nb) {
+                    if visited.len() < MAX_CELLS && visited.insert(nb) {
                         next.push(nb);
                     }
                 }
