@@ -42,14 +42,7 @@ const RHO: f64 = 1000.0;
 /// The radius of the circular cap of contact angle `theta` (radians) and area `area`:
 /// `A = R^2 (theta - sin theta cos theta)`.
 pub fn cap_radius(theta: f64, area: f64) -> f64 {
-    (area / (theta - theta.sin() * theta.cos())).sqrt()
-}
-
-/// The radius of the spherical cap of contact angle `theta` (radians) and volume `volume`:
-/// `V = pi R^3 (2 - 3 cos theta + cos^3 theta) / 3`.
-pub fn cap_radius_3d(theta: f64, volume: f64) -> f64 {
-    let c = theta.cos();
-    (3.0 * volume / (std::f64::consts::PI * (2.0 - 3.0 * c + c * c * c))).cbrt()
+    cap_radius_in::<2>(theta, area)
 }
 
 /// The contact angle (radians) of the cap of size `size` (area in 2D, volume in 3D) on a base of
@@ -75,8 +68,9 @@ pub fn cap_angle_on_base<const D: usize>(size: f64, a: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// The area (2D) or volume (3D) of the cap of contact angle `theta` and radius `r`.
-fn size_of_cap<const D: usize>(theta: f64, r: f64) -> f64 {
+/// The area (2D) or volume (3D) of the cap of contact angle `theta` and radius `r`:
+/// `r^2 (theta - sin theta cos theta)`, `pi r^3 (2 - 3 cos theta + cos^3 theta) / 3`.
+pub fn size_of_cap<const D: usize>(theta: f64, r: f64) -> f64 {
     if D == 2 {
         r * r * (theta - theta.sin() * theta.cos())
     } else {
@@ -85,13 +79,11 @@ fn size_of_cap<const D: usize>(theta: f64, r: f64) -> f64 {
     }
 }
 
-/// The radius of the cap of `theta` and size `size` (area in 2D, volume in 3D).
+/// The radius of the cap of `theta` and size `size` (area in 2D, volume in 3D), from
+/// [`size_of_cap`] of the unit radius.
 pub fn cap_radius_in<const D: usize>(theta: f64, size: f64) -> f64 {
-    if D == 2 {
-        cap_radius(theta, size)
-    } else {
-        cap_radius_3d(theta, size)
-    }
+    let ratio = size / size_of_cap::<D>(theta, 1.0);
+    if D == 2 { ratio.sqrt() } else { ratio.cbrt() }
 }
 
 impl SessileSpec {
@@ -529,8 +521,8 @@ mod tests {
         let a = PI * 0.5;
         assert!((cap_radius(PI / 2.0, a) - 1.0).abs() < 1e-12);
         assert!((cap_radius(PI, PI) - 1.0).abs() < 1e-12);
-        assert!((cap_radius_3d(PI / 2.0, 2.0 * PI / 3.0) - 1.0).abs() < 1e-12);
-        assert!((cap_radius_3d(PI, 4.0 * PI / 3.0) - 1.0).abs() < 1e-12);
+        assert!((cap_radius_in::<3>(PI / 2.0, 2.0 * PI / 3.0) - 1.0).abs() < 1e-12);
+        assert!((cap_radius_in::<3>(PI, 4.0 * PI / 3.0) - 1.0).abs() < 1e-12);
     }
 
     #[test]
@@ -542,7 +534,7 @@ mod tests {
             let area = size_of_cap::<2>(theta, r);
             let volume = size_of_cap::<3>(theta, r);
             assert!((cap_radius(theta, area) - r).abs() < 1e-12);
-            assert!((cap_radius_3d(theta, volume) - r).abs() < 1e-12);
+            assert!((cap_radius_in::<3>(theta, volume) - r).abs() < 1e-12);
             assert!(
                 (cap_angle_on_base::<2>(area, a) - theta).abs() < 1e-9,
                 "{angle}"

@@ -577,7 +577,8 @@ impl Lattice {
         // not a whole number of spacings still has its far faces' first layer half a spacing
         // behind them; along the box the lattice is the fluid's, anchored at `min`.
         let layers = self.layers();
-        let coordinates: Vec<(Vec<f64>, Vec<bool>)> = (0..D)
+        // Per axis, its coordinates and how many of them lie along the box (after `layers`).
+        let coordinates: Vec<(Vec<f64>, usize)> = (0..D)
             .map(|i| {
                 let (k_lo, k_hi) = self.range(min[i], min[i], max[i]);
                 let below = (0..layers)
@@ -585,23 +586,22 @@ impl Lattice {
                     .map(|k| min[i] - (k as f64 + 0.5) * self.dx);
                 let along = (k_lo..=k_hi).map(|k| min[i] + (k as f64 + 0.5) * self.dx);
                 let above = (0..layers).map(|k| max[i] + (k as f64 + 0.5) * self.dx);
-                let outside = std::iter::repeat_n(true, layers)
-                    .chain(std::iter::repeat_n(false, range_len((k_lo, k_hi)) as usize))
-                    .chain(std::iter::repeat_n(true, layers));
-                (below.chain(along).chain(above).collect(), outside.collect())
+                let n_along = range_len((k_lo, k_hi)) as usize;
+                (below.chain(along).chain(above).collect(), n_along)
             })
             .collect();
         let all: f64 = coordinates.iter().map(|(c, _)| c.len() as f64).product();
-        let interior: f64 = coordinates
-            .iter()
-            .map(|(_, out)| out.iter().filter(|&&o| !o).count() as f64)
-            .product();
+        let interior: f64 = coordinates.iter().map(|&(_, n)| n as f64).product();
         check_size(all - interior, all)?;
         let lo = [0i64; D];
         let hi: [i64; D] = std::array::from_fn(|i| coordinates[i].0.len() as i64 - 1);
         let mut points = Vec::new();
         for_each_index(&lo, &hi, |k| {
-            if (0..D).any(|i| coordinates[i].1[k[i] as usize]) {
+            let outside = |i: usize| {
+                let k = k[i] as usize;
+                k < layers || k >= layers + coordinates[i].1
+            };
+            if (0..D).any(outside) {
                 let x = Vector::<D>::from_fn(|i, _| coordinates[i].0[k[i] as usize]);
                 if in_bounds(&x, bounds, self) {
                     points.push(x);
