@@ -239,7 +239,7 @@ fn rbf_interface_measure<const D: usize>(rec: &Reconstruction<D>) -> Option<f64>
 
 /// Length (2D) or area (3D) of the `C_sph = C_I` level set near the particles `near` (for the
 /// Morris model); `None` in other dimensions. In 3D the surface is followed from the particles
-/// projected onto the level set ([`isosurface::isosurface_following`]).
+/// projected onto the level set, within `2 h` of them ([`isosurface::isosurface_near`]).
 #[allow(clippy::ptr_arg)] // `Vec` rather than a slice: it is what `Any` can recognise
 fn sph_interface_measure<const D: usize>(
     positions: &Vec<Vector<D>>,
@@ -256,7 +256,13 @@ fn sph_interface_measure<const D: usize>(
             .filter_map(|(x, _)| sampler.project(x, color::C_INTERFACE, 2.0 * kernel.h()))
             .collect();
         let surface = |g: f64| {
-            isosurface::isosurface_following(|x| sampler.value(x), &seeds, g, color::C_INTERFACE)
+            isosurface::isosurface_near(
+                |x| sampler.value(x),
+                &seeds,
+                g,
+                color::C_INTERFACE,
+                2.0 * kernel.h(),
+            )
         };
         return Some(isosurface::extrapolated_area(surface, spacing));
     }

@@ -1,10 +1,11 @@
-//! Curvature of the 3D reconstruction: spheres and an ellipsoid on lattices and on jittered
-//! lattices, with the solver's 3D placement (normal triples a spacing apart). Total curvature (the sum
+//! Curvature of the 3D reconstruction: spheres and an ellipsoid on lattices, on jittered lattices
+//! and on disordered fillings, two neighbouring spheres and a hollow sphere, with the solver's 3D
+//! placement (normal triples a spacing apart). Total curvature (the sum
 //! of the principal curvatures, `2 / R` on a sphere) at the interface, RMS over band particles
 //! relative to the shape's mean `|kappa|` there.
 
 use meniscus::interface::Placement;
-use meniscus::interface::shapes::lattice_particles;
+use meniscus::interface::shapes::{lattice_particles, poisson_disc_particles};
 use meniscus::{ReconstructionParams, Vector, reconstruct};
 
 /// An ellipsoid `sum (x_a / s_a)^2 = 1` (a sphere when the semi-axes are equal).
@@ -117,5 +118,130 @@ fn an_ellipsoid_within_three_percent() {
             jitter,
         );
         assert!(rms < 0.03, "{rms}");
+    }
+}
+
+/// `(rms, max)` curvature error over the band particles that `which` assigns to a part, relative
+/// to that part's mean `|kappa|`, for each part; `exact(part, x)` is its curvature near `x`.
+fn errors_by_part(
+    p: &[Vector<3>],
+    parts: usize,
+    which: impl Fn(&Vector<3>) -> usize,
+    exact: impl Fn(usize, &Vector<3>) -> f64,
+) -> (Vec<(f64, f64, usize)>, usize, usize) {
+    let rec = reconstruct(p, &solver_params()).expect("reconstruction");
+    let mut sums = vec![(0.0, 0.0f64, 0.0, 0usize); parts];
+    for i in (0..p.len()).filter(|&i| rec.in_band[i]) {
+        let x = rec.eval_points[i];
+        let k = which(&x);
+        let ex = exact(k, &x);
+        let e = rec.kappa[i] - ex;
+        let s = &mut sums[k];
+        s.0 += e * e;
+        s.1 = s.1.max(e.abs());
+        s.2 += ex.abs();
+        s.3 += 1;
+    }
+    let errs = sums
+        .iter()
+        .map(|&(s2, max, mean, n)| {
+            let mean = mean / n.max(1) as f64;
+            ((s2 / n.max(1) as f64).sqrt() / mean, max / mean, n)
+        })
+        .collect();
+    let flagged = rec.unresolved.iter().filter(|&&u| u).count();
+    (errs, rec.interfaces, flagged)
+}
+
+/// A disordered filling (Poisson-disc points at the lattice's density) of spheres of R/dx 10 and
+/// 20 and the 2:1:1 ellipsoid: within the 7% that the 2D disordered sets are held to.
+#[test]
+fn disordered_spheres_and_an_ellipsoid_within_seven_percent() {
+    for (name, shape) in [
+        ("sphere R/dx 10", Ellipsoid([10.0; 3])),
+        ("sphere R/dx 20", Ellipsoid([20.0; 3])),
+        (
+            "ellipsoid 2:1:1 (20, 10, 10)",
+            Ellipsoid([20.0, 10.0, 10.0]),
+        ),
+    ] {
+        let ext = shape.0.iter().cloned().fold(0.0, f64::max) + 2.0;
+        let p = poisson_disc_particles::<3>(|x| shape.level(x) < 0.0, ext, 1.0, 11);
+        let (errs, interfaces, flagged) =
+            errors_by_part(&p, 1, |_| 0, |_, x| shape.curvature_near(x));
+        let (rms, max, n) = errs[0];
+        eprintln!(
+            "disordered {name} ({} particles, {n} in the band, {interfaces} interface, {flagged} flagged): rms {:.2}%, max {:.2}%",
+            p.len(),
+            100.0 * rms,
+            100.0 * max
+        );
+        assert_eq!(interfaces, 1);
+        assert!(rms < 0.07, "{name}: {rms}");
+    }
+}
+
+/// Two spheres of R/dx 10, 2 to 4 spacings apart, are two interfaces, none flagged, each within
+/// the lone sphere's 1%.
+#[test]
+fn neighbouring_spheres_are_reconstructed_as_lone_spheres() {
+    let r = 10.0;
+    // Off the lattice's symmetry planes, so that the two spheres are not mirror images.
+    let shift = Vector::<3>::new(0.13, 0.21, 0.07);
+    for gap in [2.0, 3.0, 4.0] {
+        let c = r + 0.5 * gap;
+        let centres = [
+            Vector::<3>::new(-c, 0.0, 0.0) + shift,
+            Vector::<3>::new(c, 0.0, 0.0) + shift,
+        ];
+        let inside = |x: &Vector<3>| centres.iter().any(|o| (x - o).norm() < r);
+        let p = lattice_particles::<3>(inside, 2.0 * r + gap + 2.0, 1.0);
+        let which = |x: &Vector<3>| usize::from(x.x > shift.x);
+        let (errs, interfaces, flagged) = errors_by_part(&p, 2, which, |_, _| 2.0 / r);
+        eprintln!(
+            "two spheres R/dx {r}, {gap} dx apart: {interfaces} interfaces, {flagged} flagged, rms {:.2}% / {:.2}%, max {:.2}% / {:.2}%",
+            100.0 * errs[0].0,
+            100.0 * errs[1].0,
+            100.0 * errs[0].1,
+            100.0 * errs[1].1
+        );
+        assert_eq!((interfaces, flagged), (2, 0), "{gap} dx apart");
+        for e in &errs {
+            assert!(e.2 > 300, "band of {} particles", e.2);
+            assert!(e.0 < 0.01, "{gap} dx apart: rms {}", e.0);
+        }
+    }
+}
+
+/// A hollow sphere (a bubble of R/dx 9 in a sphere of 18, at the centre and off it): two
+/// interfaces, the bubble's curvature negative, each within 1% RMS. With the outer sphere of 16
+/// and the bubble off the centre the shell's thin side is 4.8 spacings, under two kernel supports:
+/// the particles there are flagged, and the curvature is still within 1%.
+#[test]
+fn a_hollow_sphere_has_two_interfaces_of_opposite_sign() {
+    let inner = 9.0;
+    let o = Vector::<3>::new(0.13, 0.21, 0.07);
+    let away = o + Vector::<3>::new(2.0, 1.0, 0.0);
+    for (outer, at, thin) in [(18.0, o, false), (18.0, away, false), (16.0, away, true)] {
+        let inside = |x: &Vector<3>| (x - o).norm() < outer && (x - at).norm() > inner;
+        let p = lattice_particles::<3>(inside, outer + 2.0, 1.0);
+        let which = |x: &Vector<3>| usize::from((x - at).norm() < 0.5 * (outer + inner));
+        let exact = |k: usize, _: &Vector<3>| if k == 0 { 2.0 / outer } else { -2.0 / inner };
+        let (errs, interfaces, flagged) = errors_by_part(&p, 2, which, exact);
+        eprintln!(
+            "hollow sphere R/dx {outer} with a bubble of {inner} at {:.1},{:.1}: {interfaces} interfaces, {flagged} flagged, rms outer {:.2}% inner {:.2}%, max {:.2}% / {:.2}%",
+            at.x - o.x,
+            at.y - o.y,
+            100.0 * errs[0].0,
+            100.0 * errs[1].0,
+            100.0 * errs[0].1,
+            100.0 * errs[1].1
+        );
+        assert_eq!(interfaces, 2);
+        assert_eq!(flagged > 0, thin, "{flagged} flagged");
+        for e in &errs {
+            assert!(e.2 > 300, "band of {} particles", e.2);
+            assert!(e.0 < 0.01, "rms {}", e.0);
+        }
     }
 }

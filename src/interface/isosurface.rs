@@ -7,6 +7,7 @@
 //! case table.
 
 use crate::Vector;
+use crate::neighbors::CellGrid;
 use rayon::prelude::*;
 use std::collections::{HashMap, HashSet};
 
@@ -78,16 +79,47 @@ fn corner(n: Node, c: usize) -> Node {
 /// it. Only the crossed cells are sampled: on a reconstructed sphere of R/dx 10 half the time of
 /// sampling every cell within `h` of the band particles. The seeds must lie on the level set
 /// (data points, projected particles); a component with no seed in a crossed cell is not found,
-/// and the following stops after 20 million cells. `f` above the level is inside.
+/// and the following stops after 20 million cells. `f` above the level is inside. For an `f`
+/// known only near the seeds (a fit to data), [`isosurface_near`] bounds the following.
 pub fn isosurface_following(
     f: impl Fn(&Vector<3>) -> f64 + Sync,
     seeds: &[Vector<3>],
     spacing: f64,
     level: f64,
 ) -> Triangulation {
+    follow(f, seeds, spacing, level, |_| true)
+}
+
+/// [`isosurface_following`] through the cells whose centre lies within `reach` of a seed only.
+/// A fit is known near its data points: away from them a fit gone wild (a broken-up drop's) can
+/// have a level set without end, and following it exhausted 23.7 GB before the count bound
+/// stopped it. Here the work is bounded by the seeds' neighbourhood whatever `f` does there.
+pub fn isosurface_near(
+    f: impl Fn(&Vector<3>) -> f64 + Sync,
+    seeds: &[Vector<3>],
+    spacing: f64,
+    level: f64,
+    reach: f64,
+) -> Triangulation {
+    let grid = CellGrid::new(seeds, reach);
+    let half = Vector::<3>::repeat(0.5 * spacing);
+    follow(f, seeds, spacing, level, |n: Node| {
+        let centre = Vector::<3>::new(n.0 as f64, n.1 as f64, n.2 as f64) * spacing + half;
+        grid.any_near(seeds, &centre, reach)
+    })
+}
+
+/// The following of [`isosurface_following`] through the cells `keep` accepts (and the seeds').
+fn follow(
+    f: impl Fn(&Vector<3>) -> f64 + Sync,
+    seeds: &[Vector<3>],
+    spacing: f64,
+    level: f64,
+    keep: impl Fn(Node) -> bool,
+) -> Triangulation {
     let at = |n: Node| Vector::<3>::new(n.0 as f64, n.1 as f64, n.2 as f64) * spacing;
-    // A fit gone wild (a broken-up drop's) can have a level set without end; the following
-    // stops at a number of cells far above any interface's.
+    // A level set without end (a fit gone wild where `keep` accepts everything) stops at a
+    // number of cells far above any interface's.
     let mut visited: HashSet<Node> = HashSet::new();
     let mut frontier: Vec<Node> = Vec::new();
     for x in seeds {
@@ -123,7 +155,11 @@ pub fn isosurface_following(
                             cell.1 + (d / 3) % 3 - 1,
                             cell.2 + d / 9 - 1,
                         );
-                        if visited.len() < MAX_CELLS && visited.insert(nb) {
+                        if visited.len() < MAX_CELLS
+                            && !visited.contains(&nb)
+                            && keep(nb)
+                            && visited.insert(nb)
+                        {
                             next.push(nb);
                         }
                     }
@@ -152,7 +188,11 @@ pub fn isosurface_following(
                         1 => (cell.0, cell.1 + d, cell.2),
                         _ => (cell.0, cell.1, cell.2 + d),
                     };
-                    if visited.len() < MAX_CELLS && visited.insert(nb) {
+                    if visited.len() < MAX_CELLS
+                        && !visited.contains(&nb)
+                        && keep(nb)
+                        && visited.insert(nb)
+                    {
                         next.push(nb);
                     }
                 }
@@ -287,6 +327,51 @@ mod tests {
             (both.area() / (2.0 * exact) - 1.0).abs() < 0.01,
             "{}",
             both.area()
+        );
+    }
+
+    /// A level set without end (planes of `sin x sin y sin z = 0` every unit) seeded along a row
+    /// is followed only through the cells near the seeds: every vertex lies within the
+    /// reach and a cell's diagonal of a seed, and the part near the seeds is all there.
+    #[test]
+    fn a_level_set_without_end_is_followed_near_the_seeds_only() {
+        // Off the grid's nodes, so that no plane runs through them.
+        let s = 0.0123;
+        let f = |x: &Vector<3>| {
+            let pi = std::f64::consts::PI;
+            (pi * (x.x + s)).sin() * (pi * (x.y + s)).sin() * (pi * (x.z + s)).sin()
+        };
+        let seeds: Vec<Vector<3>> = (0..20)
+            .map(|k| Vector::<3>::new(0.05 * k as f64, 0.3, -s))
+            .collect();
+        let (spacing, reach) = (0.05, 0.5);
+        let tri = isosurface_near(f, &seeds, spacing, 0.0, reach);
+        let far = reach + 3f64.sqrt() * spacing;
+        for v in &tri.vertices {
+            let d = seeds
+                .iter()
+                .map(|s| (v - s).norm())
+                .fold(f64::MAX, f64::min);
+            assert!(d <= far, "vertex {v:?} is {d} from the seeds");
+        }
+        // The seeds' plane within the reach of their row: a stadium of area
+        // 2 reach (row length) + pi reach^2 (1.74; the cells reach a little beyond: 1.77).
+        let on_plane: f64 = tri
+            .triangles
+            .iter()
+            .filter(|t| {
+                t.iter()
+                    .all(|&i| (tri.vertices[i].z + s).abs() < 0.5 * spacing)
+            })
+            .map(|t| {
+                let [a, b, c] = t.map(|i| tri.vertices[i]);
+                0.5 * (b - a).cross(&(c - a)).norm()
+            })
+            .sum();
+        let stadium = 2.0 * reach * 0.95 + std::f64::consts::PI * reach * reach;
+        assert!(
+            on_plane > 0.95 * stadium && on_plane < 1.1 * stadium,
+            "{on_plane} against {stadium}"
         );
     }
 

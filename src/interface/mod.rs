@@ -29,7 +29,7 @@ pub use color::{C_INTERFACE, ColorSampler};
 pub use contour::{Contour, Polyline, marching_squares};
 pub use curvature::{EvalAt, normal_and_curvature, project_to_level};
 pub use data_points::Placement;
-pub use isosurface::{Triangulation, extrapolated_area, isosurface_following};
+pub use isosurface::{Triangulation, extrapolated_area, isosurface_following, isosurface_near};
 pub use local::{LocalParams, PartitionOfUnity};
 pub use options::{ReconstructOptions, SolverChoice};
 pub use rbf::{CubicRbf, FieldEval, RhoChoice, eta_from_rho, rho_from_eta};
@@ -298,16 +298,22 @@ impl<const D: usize> Reconstruction<D> {
     }
 }
 
+/// How far from the data points, in smoothing lengths, the 3D surface of a fit is followed. The
+/// data points lie within a fraction of `h` of the interface they sample; beyond the fit is
+/// an extrapolation, which for a drop broken into pieces can cross its level without end.
+pub const SURFACE_REACH: f64 = 2.0;
+
 impl Reconstruction<3> {
     /// Marching tetrahedra of `C_rbf = C_I` on a grid of spacing `grid_spacing` (input units),
-    /// followed from the cells of the data points through the cells it crosses
-    /// ([`isosurface::isosurface_following`]).
+    /// followed from the cells of the data points through the cells it crosses within
+    /// [`SURFACE_REACH`] smoothing lengths of a data point ([`isosurface::isosurface_near`]).
     pub fn surface(&self, grid_spacing: f64) -> Triangulation {
-        isosurface::isosurface_following(
+        isosurface::isosurface_near(
             |x| self.fit.value(x),
             &self.data_points,
             grid_spacing,
             color::C_INTERFACE,
+            SURFACE_REACH * self.params.h,
         )
     }
 

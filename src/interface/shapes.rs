@@ -506,19 +506,21 @@ pub fn arc_lengths(curve: &(impl ClosedCurve + ?Sized), ts: &[f64]) -> (Vec<f64>
 }
 
 /// A disordered filling at the lattice's density: Poisson-disc points (Bridson's algorithm,
-/// minimum distance `0.8 dx`, deterministic for a `seed`) over `[-extent, extent]^2`, rescaled so
-/// that their number density is exactly `1 / dx^2` over the box, kept where `inside`.
-pub fn poisson_disc_particles(
-    inside: impl Fn(&Vector<2>) -> bool,
+/// minimum distance `0.8 dx`, deterministic for a `seed`) over `[-extent, extent]^D`, rescaled so
+/// that their number density is exactly `1 / dx^D` over the box, kept where `inside`.
+pub fn poisson_disc_particles<const D: usize>(
+    inside: impl Fn(&Vector<D>) -> bool,
     extent: f64,
     dx: f64,
     seed: u64,
-) -> Vec<Vector<2>> {
+) -> Vec<Vector<D>> {
     let r = 0.8 * dx;
     let side = 2.0 * extent;
-    let cell = r / 2f64.sqrt();
+    // A cell's diagonal is `r`, so that a cell holds at most one point; then the points within
+    // `r` of one lie within two cells of its own.
+    let cell = r / (D as f64).sqrt();
     let n = (side / cell).ceil() as usize + 1;
-    let mut grid: Vec<Option<usize>> = vec![None; n * n];
+    let mut grid: Vec<Option<usize>> = vec![None; n.pow(D as u32)];
     let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(1);
     let mut uniform = move || {
         state = state
@@ -526,39 +528,58 @@ pub fn poisson_disc_particles(
             .wrapping_add(1442695040888963407);
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
-    let index = |p: &Vector<2>| {
-        let i = ((p.x / cell) as usize).min(n - 1);
-        let j = ((p.y / cell) as usize).min(n - 1);
-        (i, j)
+    let index = |p: &Vector<D>| -> [usize; D] {
+        std::array::from_fn(|a| ((p[a] / cell) as usize).min(n - 1))
     };
-    let mut points: Vec<Vector<2>> = vec![Vector::<2>::new(0.5 * side, 0.5 * side)];
-    let (i0, j0) = index(&points[0]);
-    grid[j0 * n + i0] = Some(0);
+    let linear = |c: &[usize; D]| c.iter().rev().fold(0, |acc, &k| acc * n + k);
+    let mut points: Vec<Vector<D>> = vec![Vector::<D>::repeat(0.5 * side)];
+    grid[linear(&index(&points[0]))] = Some(0);
     let mut active = vec![0usize];
     while let Some(&k) = active.last() {
         let centre = points[k];
         let mut placed = false;
         for _ in 0..30 {
-            let a = std::f64::consts::TAU * uniform();
+            // A direction uniform on the circle or the sphere, then a distance in [r, 2 r).
+            let dir = if D == 2 {
+                let a = std::f64::consts::TAU * uniform();
+                Vector::<D>::from_fn(|i, _| if i == 0 { a.cos() } else { a.sin() })
+            } else {
+                let phi = std::f64::consts::TAU * uniform();
+                let z: f64 = 2.0 * uniform() - 1.0;
+                let s = (1.0 - z * z).sqrt();
+                Vector::<D>::from_fn(|i, _| [s * phi.cos(), s * phi.sin(), z][i])
+            };
             let d = r * (1.0 + uniform());
-            let p = centre + Vector::<2>::new(a.cos(), a.sin()) * d;
-            if p.x < 0.0 || p.y < 0.0 || p.x >= side || p.y >= side {
+            let p = centre + dir * d;
+            if (0..D).any(|a| p[a] < 0.0 || p[a] >= side) {
                 continue;
             }
-            let (i, j) = index(&p);
+            let c = index(&p);
             let mut free = true;
-            'near: for jj in j.saturating_sub(2)..(j + 3).min(n) {
-                for ii in i.saturating_sub(2)..(i + 3).min(n) {
-                    if let Some(q) = grid[jj * n + ii]
-                        && (points[q] - p).norm() < r
-                    {
-                        free = false;
-                        break 'near;
+            let span = 5usize.pow(D as u32);
+            for m in 0..span {
+                let mut q = [0usize; D];
+                let mut inside_grid = true;
+                let mut rest = m;
+                for a in 0..D {
+                    let k = (c[a] + rest % 5) as i64 - 2;
+                    rest /= 5;
+                    if k < 0 || k >= n as i64 {
+                        inside_grid = false;
+                        break;
                     }
+                    q[a] = k as usize;
+                }
+                if inside_grid
+                    && let Some(j) = grid[linear(&q)]
+                    && (points[j] - p).norm() < r
+                {
+                    free = false;
+                    break;
                 }
             }
             if free {
-                grid[j * n + i] = Some(points.len());
+                grid[linear(&c)] = Some(points.len());
                 active.push(points.len());
                 points.push(p);
                 placed = true;
@@ -569,10 +590,22 @@ pub fn poisson_disc_particles(
             active.pop();
         }
     }
-    let scale = (points.len() as f64 * dx * dx / (side * side)).sqrt();
+    // In the order of the 2D products, so that 2D fillings stay the same to the bit.
+    let (mut count, mut volume) = (points.len() as f64, side);
+    for _ in 0..D {
+        count *= dx;
+    }
+    for _ in 1..D {
+        volume *= side;
+    }
+    let scale = if D == 2 {
+        (count / volume).sqrt()
+    } else {
+        (count / volume).powf(1.0 / D as f64)
+    };
     points
         .into_iter()
-        .map(|p| (p - Vector::<2>::repeat(0.5 * side)) * scale)
+        .map(|p| (p - Vector::<D>::repeat(0.5 * side)) * scale)
         .filter(|p| inside(p))
         .collect()
 }
