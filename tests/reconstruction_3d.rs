@@ -245,3 +245,118 @@ fn a_hollow_sphere_has_two_interfaces_of_opposite_sign() {
         }
     }
 }
+
+/// A body `F(x) < 0` given by a smooth implicit function: its exact total curvature at the
+/// surface point nearest `x` from central differences of `F` (steps of 1e-3 dx, errors near
+/// 1e-6 of `kappa`).
+struct Implicit<F: Fn(&Vector<3>) -> f64>(F);
+
+impl<F: Fn(&Vector<3>) -> f64> Implicit<F> {
+    const STEP: f64 = 1e-3;
+    fn gradient(&self, x: &Vector<3>) -> Vector<3> {
+        Vector::<3>::from_fn(|a, _| {
+            let mut e = Vector::<3>::zeros();
+            e[a] = Self::STEP;
+            (self.0(&(x + e)) - self.0(&(x - e))) / (2.0 * Self::STEP)
+        })
+    }
+    fn normal(&self, x: &Vector<3>) -> Vector<3> {
+        self.gradient(x).normalize()
+    }
+    /// `div (grad F / |grad F|)` at the point of `F = 0` nearest `x` (Newton steps along the
+    /// gradient).
+    fn curvature_near(&self, x: &Vector<3>) -> f64 {
+        let mut y = *x;
+        for _ in 0..40 {
+            let g = self.gradient(&y);
+            y -= g * (self.0(&y) / g.norm_squared());
+        }
+        (0..3)
+            .map(|a| {
+                let mut e = Vector::<3>::zeros();
+                e[a] = Self::STEP;
+                (self.normal(&(y + e))[a] - self.normal(&(y - e))[a]) / (2.0 * Self::STEP)
+            })
+            .sum()
+    }
+}
+
+/// A body's implicit function.
+type Body = Box<dyn Fn(&Vector<3>) -> f64>;
+
+/// Legendre polynomial `P_3`.
+fn p3(t: f64) -> f64 {
+    0.5 * (5.0 * t * t * t - 3.0 * t)
+}
+
+/// Target not met: non-quadric bodies on the lattice within the 2D issue's 5% RMS for lattice
+/// particles: lobed spheres (an axial `P_3` lobe, three lobes about the axis), a Cassini body of
+/// revolution with a concave waist, and a rounded cube (`x^4 + y^4 + z^4 = R^4`, smallest radius
+/// of curvature 9.5 dx), with a sphere through the same finite-difference curvature as a check.
+/// Measured (default fit): 0.09%, 4.4%, 7.3%, 7.1% and 13.6%.
+#[test]
+#[ignore = "target not met: three of four non-quadric bodies above 5% RMS"]
+fn non_quadric_bodies_within_five_percent() {
+    let shift = Vector::<3>::new(0.13, 0.21, 0.07);
+    let (r, c, a): (f64, f64, f64) = (20.0, 14.0, 16.1);
+    let bodies: Vec<(&str, Body, f64)> = vec![
+        (
+            "sphere R/dx 20 (the exact curvature's check)",
+            Box::new(move |x: &Vector<3>| (x - shift).norm() - r),
+            r,
+        ),
+        (
+            "axial lobe r = R (1 + 0.1 P3(cos theta)), R/dx 20",
+            Box::new(move |x: &Vector<3>| {
+                let y = x - shift;
+                y.norm() - r * (1.0 + 0.1 * p3(y.z / y.norm()))
+            }),
+            r * 1.2,
+        ),
+        (
+            "three lobes r = R (1 + 0.1 sin^2 theta cos 3 phi), R/dx 20",
+            Box::new(move |x: &Vector<3>| {
+                let y = x - shift;
+                let s2 = (y.x * y.x + y.y * y.y) / y.norm_squared();
+                let phi = y.y.atan2(y.x);
+                y.norm() - r * (1.0 + 0.1 * s2 * (3.0 * phi).cos())
+            }),
+            r * 1.2,
+        ),
+        (
+            "Cassini body, c = 14, a = 16.1 (waist radius 8)",
+            Box::new(move |x: &Vector<3>| {
+                let y = x - shift;
+                // Divided by the scale of its gradient, so that F is near a distance.
+                (((y.norm_squared() + c * c).powi(2) - 4.0 * c * c * y.x * y.x) - a.powi(4))
+                    / (4.0 * a.powi(3))
+            }),
+            a * 1.5,
+        ),
+        (
+            "rounded cube x^4 + y^4 + z^4 = R^4, R/dx 24",
+            Box::new(move |x: &Vector<3>| {
+                let y = x - shift;
+                (y.x.powi(4) + y.y.powi(4) + y.z.powi(4)).powf(0.25) - 24.0
+            }),
+            24.0 * 1.1,
+        ),
+    ];
+    let mut worst = 0.0f64;
+    for (name, f, ext) in bodies {
+        let shape = Implicit(f);
+        let p = lattice_particles::<3>(|x| shape.0(x) < 0.0, ext + 2.0, 1.0);
+        let (errs, interfaces, flagged) =
+            errors_by_part(&p, 1, |_| 0, |_, x| shape.curvature_near(x));
+        let (rms, max, n) = errs[0];
+        eprintln!(
+            "{name} ({} particles, {n} in the band, {interfaces} interface, {flagged} flagged): rms {:.2}%, max {:.2}%",
+            p.len(),
+            100.0 * rms,
+            100.0 * max
+        );
+        assert_eq!(interfaces, 1);
+        worst = worst.max(rms);
+    }
+    assert!(worst < 0.05, "{worst}");
+}
