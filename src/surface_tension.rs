@@ -239,7 +239,8 @@ fn rbf_interface_measure<const D: usize>(rec: &Reconstruction<D>) -> Option<f64>
 
 /// Length (2D) or area (3D) of the `C_sph = C_I` level set near the particles `near` (for the
 /// Morris model); `None` in other dimensions. In 3D the surface is followed from the particles
-/// projected onto the level set, within `2 h` of them ([`isosurface::isosurface_near`]).
+/// projected onto the level set, within [`interface::SURFACE_REACH`] smoothing lengths of them
+/// ([`isosurface::isosurface_near`]).
 #[allow(clippy::ptr_arg)] // `Vec` rather than a slice: it is what `Any` can recognise
 fn sph_interface_measure<const D: usize>(
     positions: &Vec<Vector<D>>,
@@ -261,7 +262,7 @@ fn sph_interface_measure<const D: usize>(
                 &seeds,
                 g,
                 color::C_INTERFACE,
-                2.0 * kernel.h(),
+                interface::SURFACE_REACH * kernel.h(),
             )
         };
         return Some(isosurface::extrapolated_area(surface, spacing));

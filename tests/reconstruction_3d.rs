@@ -68,19 +68,10 @@ fn error(shape: &Ellipsoid, jitter: f64) -> (f64, f64) {
     } else {
         p
     };
-    let rec = reconstruct(&p, &solver_params()).expect("reconstruction");
-    let (mut s2, mut max, mut mean, mut n) = (0.0, 0.0f64, 0.0, 0usize);
-    for i in (0..p.len()).filter(|&i| rec.in_band[i]) {
-        let exact = shape.curvature_near(&rec.eval_points[i]);
-        let e = rec.kappa[i] - exact;
-        s2 += e * e;
-        max = max.max(e.abs());
-        mean += exact.abs();
-        n += 1;
-    }
+    let (errs, _, _) = errors_by_part(&p, 1, |_| 0, |_, x| shape.curvature_near(x));
+    let (rms, max, n) = errs[0];
     assert!(n > 0, "no band particles");
-    let mean = mean / n as f64;
-    ((s2 / n as f64).sqrt() / mean, max / mean)
+    (rms, max)
 }
 
 fn report(name: &str, shape: &Ellipsoid, jitter: f64) -> (f64, f64) {
@@ -153,6 +144,21 @@ fn errors_by_part(
     (errs, rec.interfaces, flagged)
 }
 
+/// `(rms, max)` of the one body `p` against its exact `curvature`, printed; it must be fitted as
+/// one interface.
+fn one_body(name: &str, p: &[Vector<3>], curvature: impl Fn(&Vector<3>) -> f64) -> (f64, f64) {
+    let (errs, interfaces, flagged) = errors_by_part(p, 1, |_| 0, |_, x| curvature(x));
+    let (rms, max, n) = errs[0];
+    eprintln!(
+        "{name} ({} particles, {n} in the band, {interfaces} interface, {flagged} flagged): rms {:.2}%, max {:.2}%",
+        p.len(),
+        100.0 * rms,
+        100.0 * max
+    );
+    assert_eq!(interfaces, 1);
+    (rms, max)
+}
+
 /// A disordered filling (Poisson-disc points at the lattice's density) of spheres of R/dx 10 and
 /// 20 and the 2:1:1 ellipsoid: within the 7% that the 2D disordered sets are held to.
 #[test]
@@ -167,16 +173,9 @@ fn disordered_spheres_and_an_ellipsoid_within_seven_percent() {
     ] {
         let ext = shape.0.iter().cloned().fold(0.0, f64::max) + 2.0;
         let p = poisson_disc_particles::<3>(|x| shape.level(x) < 0.0, ext, 1.0, 11);
-        let (errs, interfaces, flagged) =
-            errors_by_part(&p, 1, |_| 0, |_, x| shape.curvature_near(x));
-        let (rms, max, n) = errs[0];
-        eprintln!(
-            "disordered {name} ({} particles, {n} in the band, {interfaces} interface, {flagged} flagged): rms {:.2}%, max {:.2}%",
-            p.len(),
-            100.0 * rms,
-            100.0 * max
-        );
-        assert_eq!(interfaces, 1);
+        let (rms, _) = one_body(&format!("disordered {name}"), &p, |x| {
+            shape.curvature_near(x)
+        });
         assert!(rms < 0.07, "{name}: {rms}");
     }
 }
@@ -346,16 +345,7 @@ fn non_quadric_bodies_within_five_percent() {
     for (name, f, ext) in bodies {
         let shape = Implicit(f);
         let p = lattice_particles::<3>(|x| shape.0(x) < 0.0, ext + 2.0, 1.0);
-        let (errs, interfaces, flagged) =
-            errors_by_part(&p, 1, |_| 0, |_, x| shape.curvature_near(x));
-        let (rms, max, n) = errs[0];
-        eprintln!(
-            "{name} ({} particles, {n} in the band, {interfaces} interface, {flagged} flagged): rms {:.2}%, max {:.2}%",
-            p.len(),
-            100.0 * rms,
-            100.0 * max
-        );
-        assert_eq!(interfaces, 1);
+        let (rms, _) = one_body(name, &p, |x| shape.curvature_near(x));
         worst = worst.max(rms);
     }
     assert!(worst < 0.05, "{worst}");

@@ -298,9 +298,10 @@ impl<const D: usize> Reconstruction<D> {
     }
 }
 
-/// How far from the data points, in smoothing lengths, the 3D surface of a fit is followed. The
-/// data points lie within a fraction of `h` of the interface they sample; beyond the fit is
-/// an extrapolation, which for a drop broken into pieces can cross its level without end.
+/// How far from its seeds, in smoothing lengths, a 3D surface is followed: from the data points
+/// for a fit, from the particles projected onto the level set for `C_sph`. The data points lie
+/// within a fraction of `h` of the interface they sample; beyond the fit is an extrapolation,
+/// which for a drop broken into pieces can cross its level without end.
 pub const SURFACE_REACH: f64 = 2.0;
 
 impl Reconstruction<3> {

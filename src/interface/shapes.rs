@@ -3,6 +3,7 @@
 
 use super::{Contour, InterfaceError, ReconstructionParams, reconstruct, rho_from_eta};
 use crate::Vector;
+use crate::walls::geometry::for_each_index;
 
 /// Particles at `(i + 0.5) dx` (every axis) inside `inside`, searched over `[-extent, extent]^D`.
 pub fn lattice_particles<const D: usize>(
@@ -528,10 +529,10 @@ pub fn poisson_disc_particles<const D: usize>(
             .wrapping_add(1442695040888963407);
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
-    let index = |p: &Vector<D>| -> [usize; D] {
-        std::array::from_fn(|a| ((p[a] / cell) as usize).min(n - 1))
+    let index = |p: &Vector<D>| -> [i64; D] {
+        std::array::from_fn(|a| ((p[a] / cell) as usize).min(n - 1) as i64)
     };
-    let linear = |c: &[usize; D]| c.iter().rev().fold(0, |acc, &k| acc * n + k);
+    let linear = |c: &[i64]| c.iter().rev().fold(0, |acc, &k| acc * n + k as usize);
     let mut points: Vec<Vector<D>> = vec![Vector::<D>::repeat(0.5 * side)];
     grid[linear(&index(&points[0]))] = Some(0);
     let mut active = vec![0usize];
@@ -555,29 +556,17 @@ pub fn poisson_disc_particles<const D: usize>(
                 continue;
             }
             let c = index(&p);
+            let lo: [i64; D] = std::array::from_fn(|a| (c[a] - 2).max(0));
+            let hi: [i64; D] = std::array::from_fn(|a| (c[a] + 2).min(n as i64 - 1));
             let mut free = true;
-            let span = 5usize.pow(D as u32);
-            for m in 0..span {
-                let mut q = [0usize; D];
-                let mut inside_grid = true;
-                let mut rest = m;
-                for a in 0..D {
-                    let k = (c[a] + rest % 5) as i64 - 2;
-                    rest /= 5;
-                    if k < 0 || k >= n as i64 {
-                        inside_grid = false;
-                        break;
-                    }
-                    q[a] = k as usize;
-                }
-                if inside_grid
-                    && let Some(j) = grid[linear(&q)]
+            for_each_index(&lo, &hi, |q| {
+                if free
+                    && let Some(j) = grid[linear(q)]
                     && (points[j] - p).norm() < r
                 {
                     free = false;
-                    break;
                 }
-            }
+            });
             if free {
                 grid[linear(&c)] = Some(points.len());
                 active.push(points.len());

@@ -840,7 +840,7 @@ fn range_len((lo, hi): (i64, i64)) -> f64 {
 }
 
 /// Calls `visit` with every index tuple of the inclusive box `lo..=hi`, first axis fastest.
-fn for_each_index(lo: &[i64], hi: &[i64], mut visit: impl FnMut(&[i64])) {
+pub(crate) fn for_each_index(lo: &[i64], hi: &[i64], mut visit: impl FnMut(&[i64])) {
     if lo.iter().zip(hi).any(|(a, b)| a > b) {
         return;
     }
