@@ -140,12 +140,13 @@ pub enum WallSpec {
     },
 }
 
-/// The walls of `specs` filled with boundary particles to the depth of the kernel support, or
-/// `None` without walls; `fluid` is checked to keep clear of every wall.
+/// The walls of `specs` filled with boundary particles to `fill_depth` (at least the kernel
+/// support), or `None` without walls; `fluid` is checked to keep clear of every wall.
 fn walls_of<const D: usize>(
     specs: &[WallSpec],
     spacing: f64,
     support: f64,
+    fill_depth: f64,
     domain: &Domain<D>,
     fluid: &[(String, Vec<Vector<D>>)],
 ) -> Result<Option<Walls<D>>, CaseError> {
@@ -365,7 +366,7 @@ fn walls_of<const D: usize>(
         });
         bounds_of.push(bounds);
     }
-    let layers = (support / spacing - 1e-9).ceil().max(1.0);
+    let layers = (fill_depth.max(support) / spacing - 1e-9).ceil().max(1.0);
     let all =
         Walls::new(walls.clone(), &bounds_of, spacing, layers * spacing).map_err(CaseError)?;
     for (name, points) in fluid {
@@ -1205,7 +1206,13 @@ impl CaseFile {
                 )
                 .map(|(name, s)| (name, s.lattice(spacing)))
                 .collect();
-        let walls = walls_of::<D>(&self.walls, spacing, support, &domain, &fluid)?;
+        // The surface tension's images reach deeper into the walls than the projection's sums.
+        let fill_depth = if self.surface_tension.model != ModelSpec::None && sigma > 0.0 {
+            crate::walls::wetting::IMAGE_DEPTH * support
+        } else {
+            support
+        };
+        let walls = walls_of::<D>(&self.walls, spacing, support, fill_depth, &domain, &fluid)?;
         if self.surface_tension.model != ModelSpec::None && sigma == 0.0 {
             return err(
                 "fluid.surface_tension = 0 with a surface-tension model: give sigma > 0 or model = \"none\"",

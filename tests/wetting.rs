@@ -149,9 +149,9 @@ fn a_released_drop_spreads_to_the_walls_angle() {
 
 /// A drop on a no-slip wall of 90 degrees, released as a rectangle of the half disc's base,
 /// relaxes to the half disc: its angle within 2 degrees of 90 (the bound), no particle in
-/// the wall. Not met at R/dx 23: 91.8 degrees at R/dx 12, 92.6 at R/dx 23 (t = 0.05 s).
+/// the wall. Measured 88.2 degrees at R/dx 12.6 and 89.5 at R/dx 22.7 (t = 0.05 s); with the
+/// images one support deep 91.8 and 92.6 ([`meniscus::walls::wetting::IMAGE_DEPTH`]).
 #[test]
-#[ignore = "not met: 92.6 degrees at R/dx 23 on a wall of 90 (bound 2 degrees)"]
 fn a_drop_on_a_wall_of_ninety_degrees_is_a_half_disc() {
     for (dx, cells) in [(2e-4, 240.0), (1e-4, 800.0)] {
         let (a, _, in_walls) = settle::<2>(SessileSpec::new(90.0, "rbf", dx, cells, 0.05));
@@ -213,8 +213,8 @@ fn lattice_caps_3d_measure_their_angles() {
 /// A 3D drop on a no-slip wall of 90 degrees, released as a box of the hemisphere's base and
 /// volume (R/dx 6), settles within 3 degrees of the wall's angle (the 3D bound) by the
 /// angle of its volume on its base (the measure good to 1 degree on lattice caps of this size),
-/// its pressure within 5% of `2 sigma / R`, no particle in the wall. Measured 90.98 degrees and
-/// 1.019 (88.07 from height and base, which read 85.9 on the lattice hemisphere).
+/// its pressure within 5% of `2 sigma / R`, no particle in the wall. Measured 90.32 degrees and
+/// 1.039 (84.65 from height and base, which read 85.9 on the lattice hemisphere).
 #[test]
 fn a_3d_drop_settles_at_the_walls_angle() {
     let spec = SessileSpec::new(90.0, "rbf", 3e-4, 450.0, 0.1);
@@ -234,4 +234,54 @@ fn a_3d_drop_settles_at_the_walls_angle() {
     assert_eq!(r.in_walls, 0);
     assert!((s.angle_volume - 90.0).abs() < 3.0, "{s:?}");
     assert!((jump - 1.0).abs() < 0.05, "{jump}");
+}
+
+/// A lattice half disc of R/dx 20 at rest on a no-slip wall of 90 degrees, one step: where the
+/// images are the mirror, the fluid with its images is a lattice disc, so the curvature beside
+/// the contact line is within 25% of `1 / R` on the row at the wall and 5% on the next, and the
+/// step lifts the drop by little. Measured 1.11-1.18 and 1.005-1.017 times `1 / R` (2.1-2.9
+/// and 1.4-1.5 with images one support deep), the vertical acceleration summed over the drop 3.9
+/// `sigma / (rho R dx)` (24.9), no particle in the wall.
+#[test]
+fn a_half_disc_at_rest_has_its_curvature_at_the_contact_line() {
+    let (dx, r_dx) = (1e-4, 20.0);
+    let r = r_dx * dx;
+    let spec = SessileSpec::new(
+        90.0,
+        "rbf",
+        dx,
+        0.5 * std::f64::consts::PI * r_dx * r_dx,
+        0.05,
+    );
+    let mut sim = spec.case::<2>().build();
+    let n = r_dx as i64 + 1;
+    let pos: Vec<Vector<2>> = (-n..n)
+        .flat_map(|i| (0..n).map(move |j| Vector::<2>::new(i as f64 + 0.5, j as f64 + 0.5) * dx))
+        .filter(|x| x.norm() < r)
+        .collect();
+    let vel = vec![Vector::<2>::zeros(); pos.len()];
+    sim.particles = meniscus::particles::Particles::new(pos, vel, 1000.0, dx);
+    let info = sim.step().unwrap();
+    assert_eq!(info.in_walls, 0);
+    let scale = meniscus::validate::sessile::SIGMA / (1000.0 * r * dx);
+    let lift: f64 = sim.particles.vel.iter().map(|v| v[1]).sum::<f64>() / info.dt / scale;
+    let mut worst = [0.0f64; 2];
+    for (x, k) in sim.particles.pos.iter().zip(&sim.particles.curvature) {
+        if x[1] < 2.0 * dx && x[0].abs() > r - 2.0 * dx {
+            println!(
+                "({:.2}, {:.2}) dx: kappa R = {:.3}",
+                x[0] / dx,
+                x[1] / dx,
+                k * r
+            );
+            let row = (x[1] / dx) as usize;
+            worst[row] = worst[row].max((k * r - 1.0).abs());
+        }
+    }
+    println!(
+        "largest error {:.3} (row at the wall), {:.3} (next); vertical acceleration over the drop {lift:.2} sigma / (rho R dx)",
+        worst[0], worst[1]
+    );
+    assert!(worst[0] < 0.25 && worst[1] < 0.05, "{worst:?}");
+    assert!(lift.abs() < 8.0, "{lift}");
 }

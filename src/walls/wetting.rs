@@ -96,6 +96,38 @@ impl<const D: usize> ContactPoint<D> {
     }
 }
 
+/// How deep the images reach below a wall of 90 degrees, in kernel supports; the walls are
+/// filled to this depth where the case has surface tension.
+///
+/// Why: the images end where they stop, and their lower edge is an interface of the fluid and
+/// its images like any other. One support below the wall it meets the continued cap in a corner
+/// a support from the contact line, and the fit there bends towards it: on a lattice half disc of
+/// R/dx 20 on a wall of 90 degrees the curvature of the two rows at the wall beside the contact
+/// line reads 2.1-2.9 and 1.4-1.5 times `1 / R` with images one support deep, 1.11-1.18 and
+/// 1.005-1.017 with two, and the pressure there up to 4.1 times `sigma / R` where it is 1, which
+/// lifted the drop's edge. A drop on a no-slip wall of 90 degrees (R/dx 22.7, t = 0.05 s) settled
+/// at 92.6 degrees with one support and at 89.5 with two; on a free-slip wall (R/dx 12.6,
+/// t = 0.1 s) at 96.5 and 90.3. At 90 degrees the continuation is the mirror at any depth. At
+/// other angles it is the reflection through the contact point's plane, exact only for a cap at
+/// the wall's angle, and deeper it carries a drop's departure from that angle further: two
+/// supports deep, a drop of 60 degrees (R/dx 19.7) settled at 52.9 degrees (59.8 with one; below
+/// 90 degrees the continuation where the reflection stays in the solid is the tangent line, which
+/// leaves the circle by `kappa d^2 / 2`), and a rectangle released on a free-slip wall of 120
+/// degrees blew up at t = 0.014 s, though drops released as their caps settled nearer their
+/// angles (119.2 at 120, 146.1 at 150, against 119.0 and 142.0). So only walls of 90 degrees
+/// reach deeper.
+pub const IMAGE_DEPTH: f64 = 2.0;
+
+/// The depth below a wall of contact angle `angle` (radians) within which its boundary
+/// particles may be images ([`IMAGE_DEPTH`]).
+fn image_depth(angle: f64, support: f64) -> f64 {
+    if (angle - std::f64::consts::FRAC_PI_2).abs() < 1e-9 {
+        IMAGE_DEPTH * support
+    } else {
+        support
+    }
+}
+
 /// The smallest tangential part of the interface's normal, `sin(theta_d)`, at which a particle's
 /// interface is extended to the wall for a contact point: nearer to a film along the wall the
 /// crossing is ill-conditioned.
@@ -142,11 +174,12 @@ impl<'a, const D: usize> Colour<'a, D> {
 }
 
 /// The contact points of the fluid `pos` with `walls`, from `colour` (of the fluid and its
-/// mirror images): each fluid particle within `reach` of a wall where the colour has a gradient
+/// mirror images): each fluid particle within the images' depth of its nearest wall (`reach`,
+/// or [`IMAGE_DEPTH`] times it on a wall of 90 degrees) where the colour has a gradient
 /// of at least `0.1 / h` gives the crossing of its interface (the colour's half level, the
-/// tangent plane there) with the wall's surface; the crossings within `reach` of one another on
-/// the same side of one contact line are averaged, weighted by `|grad C|^2`, so that each contact
-/// line has one frame.
+/// tangent plane there) with the wall's surface; the crossings within that depth of one another
+/// on the same side of one contact line are averaged, weighted by `|grad C|^2`, so that each
+/// contact line has one frame.
 fn contact_points_of<const D: usize>(
     walls: &Walls<D>,
     pos: &[Vector<D>],
@@ -158,6 +191,7 @@ fn contact_points_of<const D: usize>(
         .par_iter()
         .filter_map(|x| {
             let (k, d) = walls.nearest(x)?;
+            let reach = image_depth(walls.walls[k].contact_angle, reach);
             if !(0.0..reach).contains(&d) {
                 return None;
             }
@@ -190,11 +224,13 @@ fn contact_points_of<const D: usize>(
         })
         .collect();
     let crossings: Vec<Vector<D>> = raw.iter().map(|r| r.0).collect();
-    let grid = CellGrid::new(&crossings, reach);
+    let reach_of = |k: usize| image_depth(walls.walls[k].contact_angle, reach);
+    let largest = (0..walls.walls.len()).map(reach_of).fold(reach, f64::max);
+    let grid = CellGrid::new(&crossings, largest);
     raw.par_iter()
         .map(|(c0, t0, k, _)| {
             let (mut c, mut t, mut w) = (Vector::<D>::zeros(), Vector::<D>::zeros(), 0.0);
-            grid.for_each_near(&crossings, c0, reach, |j, _, _| {
+            grid.for_each_near(&crossings, c0, reach_of(*k), |j, _, _| {
                 let (c1, t1, k1, w1) = &raw[j];
                 if k1 == k && t1.dot(t0) > 0.5 {
                     c += c1 * *w1;
@@ -229,17 +265,18 @@ pub fn contact_points<const D: usize>(
     volume: f64,
     reach: f64,
 ) -> Vec<ContactPoint<D>> {
-    let colour = Colour::of_fluid_and_mirrors(walls, pos, kernel, volume, reach);
+    let colour = Colour::of_fluid_and_mirrors(walls, pos, kernel, volume, IMAGE_DEPTH * reach);
     contact_points_of(walls, pos, &colour, reach)
 }
 
 /// The particles the surface-tension models see in the walls' solid: the boundary particles
-/// within `reach` of the walls' surface that the liquid, continued through the wall, covers, so
+/// within `reach` of the walls' surface ([`IMAGE_DEPTH`] times `reach` on walls of 90 degrees)
+/// that the liquid, continued through the wall, covers, so
 /// that the liquid-solid boundary is no interface and the liquid-gas interface meets the wall at
 /// the wall's contact angle.
 ///
 /// A boundary particle `y` is liquid where the colour of the fluid and its mirror images is at
-/// least one half at its image `z`. Within `2 reach` of a contact point ([`contact_points`])
+/// least one half at its image `z`. Within twice the images' depth of a contact point ([`contact_points`])
 /// `z` is `y` reflected through the contact point's plane ([`ContactPoint::reflect`]), and where
 /// that reflection stays in the solid (beside the wall, at angles below 90 degrees) `y` is liquid
 /// on the liquid's side of the interface's continuation; elsewhere `z` is `y`'s mirror image
@@ -253,15 +290,17 @@ pub fn wetting_images<const D: usize>(
     volume: f64,
     reach: f64,
 ) -> Vec<Vector<D>> {
-    let colour = Colour::of_fluid_and_mirrors(walls, pos, kernel, volume, reach);
+    let colour = Colour::of_fluid_and_mirrors(walls, pos, kernel, volume, IMAGE_DEPTH * reach);
     let contacts = contact_points_of(walls, pos, &colour, reach);
-    let radius = 2.0 * reach;
+    // A contact point continues the liquid through its wall within twice the images' depth.
+    let radius_of = |wall: usize| 2.0 * image_depth(walls.walls[wall].contact_angle, reach);
+    let radius = (0..walls.walls.len()).map(radius_of).fold(0.0, f64::max);
     let points: Vec<Vector<D>> = contacts.iter().map(|c| c.point).collect();
     let grid = CellGrid::new(&points, radius);
     // The nearest contact point on the boundary particle's own wall and face.
     let owner = |x: &Vector<D>, wall: usize, normal: &Vector<D>| {
         let mut best: Option<(usize, f64)> = None;
-        grid.for_each_near(&points, x, radius, |j, _, r| {
+        grid.for_each_near(&points, x, radius_of(wall), |j, _, r| {
             let c = &contacts[j];
             if c.wall == wall && c.wall_normal.dot(normal) > 0.5 && best.is_none_or(|(_, b)| r < b)
             {
@@ -276,7 +315,7 @@ pub fn wetting_images<const D: usize>(
         .zip(walls.depth.par_iter().zip(walls.normal.par_iter()))
         .zip(walls.owner.par_iter())
         .filter(|((y, (depth, normal)), wall)| {
-            if **depth >= reach {
+            if **depth >= image_depth(walls.walls[**wall as usize].contact_angle, reach) {
                 return false;
             }
             let z = match owner(y, **wall as usize, normal) {
