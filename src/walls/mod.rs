@@ -1,5 +1,6 @@
 //! Solid walls: fixed boundary particles that fill each wall's solid to the depth of the kernel
-//! support, their pairs with the fluid, and the wall parts of the step's SPH sums.
+//! support (deeper with surface tension, [`wetting::IMAGE_DEPTH`]), their pairs with the fluid,
+//! and the wall parts of the step's SPH sums.
 //!
 //! The fluid particles keep their own neighbour lists (the surface-tension model, the shifting and
 //! every fluid sum read them unchanged); the walls add a second list per fluid particle, of the
