@@ -109,13 +109,13 @@ impl<const D: usize> ContactPoint<D> {
 /// at 92.6 degrees with one support and at 89.5 with two; on a free-slip wall (R/dx 12.6,
 /// t = 0.1 s) at 96.5 and 90.3. At 90 degrees the continuation is the mirror at any depth. At
 /// other angles it is the reflection through the contact point's plane, exact only for a cap at
-/// the wall's angle, and deeper it carries a drop's departure from that angle further: two
-/// supports deep, a drop of 60 degrees (R/dx 19.7) settled at 52.9 degrees (59.8 with one; below
-/// 90 degrees the continuation where the reflection stays in the solid is the tangent line, which
-/// leaves the circle by `kappa d^2 / 2`), and a rectangle released on a free-slip wall of 120
+/// the wall's angle, and two supports deep it did worse: a drop of 60 degrees (R/dx 19.7) settled
+/// at 52.9 degrees (59.8 with one support), and a rectangle released on a free-slip wall of 120
 /// degrees blew up at t = 0.014 s, though drops released as their caps settled nearer their
-/// angles (119.2 at 120, 146.1 at 150, against 119.0 and 142.0). So only walls of 90 degrees
-/// reach deeper.
+/// angles (119.2 at 120, 146.1 at 150, against 119.0 and 142.0). Why the 60-degree drop spreads
+/// is not known: the points whose reflection stays in the solid, where the continuation is the
+/// interface's tangent line, all lie under the drop, and bending that line with the drop's
+/// curvature changed no image. So only walls of 90 degrees reach deeper.
 pub const IMAGE_DEPTH: f64 = 2.0;
 
 /// The depth below a wall of contact angle `angle` (radians) within which its boundary
