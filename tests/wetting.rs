@@ -254,11 +254,7 @@ fn a_half_disc_at_rest_has_its_curvature_at_the_contact_line() {
         0.05,
     );
     let mut sim = spec.case::<2>().build();
-    let n = r_dx as i64 + 1;
-    let pos: Vec<Vector<2>> = (-n..n)
-        .flat_map(|i| (0..n).map(move |j| Vector::<2>::new(i as f64 + 0.5, j as f64 + 0.5) * dx))
-        .filter(|x| x.norm() < r)
-        .collect();
+    let pos = interface::shapes::lattice_particles::<2>(|x| x[1] > 0.0 && x.norm() < r, r, dx);
     let vel = vec![Vector::<2>::zeros(); pos.len()];
     sim.particles = meniscus::particles::Particles::new(pos, vel, 1000.0, dx);
     let info = sim.step().unwrap();

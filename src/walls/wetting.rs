@@ -271,13 +271,12 @@ pub fn contact_points<const D: usize>(
 
 /// The particles the surface-tension models see in the walls' solid: the boundary particles
 /// within `reach` of the walls' surface ([`IMAGE_DEPTH`] times `reach` on walls of 90 degrees)
-/// that the liquid, continued through the wall, covers, so
-/// that the liquid-solid boundary is no interface and the liquid-gas interface meets the wall at
-/// the wall's contact angle.
+/// that the liquid, continued through the wall, covers, so that the liquid-solid boundary is no
+/// interface and the liquid-gas interface meets the wall at the wall's contact angle.
 ///
 /// A boundary particle `y` is liquid where the colour of the fluid and its mirror images is at
-/// least one half at its image `z`. Within twice the images' depth of a contact point ([`contact_points`])
-/// `z` is `y` reflected through the contact point's plane ([`ContactPoint::reflect`]), and where
+/// least one half at its image `z`. Within twice the images' depth of a contact point
+/// ([`contact_points`]) `z` is `y` reflected through the contact point's plane ([`ContactPoint::reflect`]), and where
 /// that reflection stays in the solid (beside the wall, at angles below 90 degrees) `y` is liquid
 /// on the liquid's side of the interface's continuation; elsewhere `z` is `y`'s mirror image
 /// through its wall. At the wall's angle the interface continues through the wall without a kink
