@@ -267,8 +267,21 @@ impl<const D: usize> Simulation<D> {
         (self.particles.rho0 * h.powi(3) / (2.0 * PI * self.surface_tension.sigma())).sqrt()
     }
 
-    /// One projection step: predictor, pressure solve at `r*`, corrector, optional shifting.
+    /// One projection step: predictor, pressure solve at `r*`, corrector, optional shifting
+    /// ([`Simulation::advance`]), run on a thread of rayon's pool.
+    ///
+    /// A parallel loop started from a thread outside the pool hands its work to the pool and
+    /// sleeps until it is done. A step holds about 190 such loops (the solves' iterations, the
+    /// reconstruction's stages), and on the square droplet (1,225 particles) those hand-offs
+    /// took a fifth to a third of the run in the kernel's scheduler: `cases/square_droplet.toml`
+    /// ran in 10.5 s on 2 cores with each loop handed over and 8.6-8.8 s with the step on a
+    /// worker (18.7 s and 14.1 s on one thread), the same output to the bit.
     pub fn step(&mut self) -> Result<StepInfo, SimError> {
+        rayon::scope(|_| self.advance())
+    }
+
+    /// The step itself: predictor, pressure solve at `r*`, corrector, optional shifting.
+    fn advance(&mut self) -> Result<StepInfo, SimError> {
         if self.params.sort_every > 0 && self.step_count.is_multiple_of(self.params.sort_every) {
             self.sort_by_cell();
         }
