@@ -267,8 +267,8 @@ impl<const D: usize> Simulation<D> {
         (self.particles.rho0 * h.powi(3) / (2.0 * PI * self.surface_tension.sigma())).sqrt()
     }
 
-    /// One projection step: predictor, pressure solve at `r*`, corrector, optional shifting
-    /// ([`Simulation::advance`]), run on a thread of rayon's pool.
+    /// One projection step: predictor, pressure solve at `r*`, corrector, optional shifting,
+    /// run on a thread of rayon's pool.
     ///
     /// A parallel loop started from a thread outside the pool hands its work to the pool and
     /// sleeps until it is done. A step holds about 190 such loops (the solves' iterations, the

@@ -234,7 +234,7 @@ fn rbf_interface_measure<const D: usize>(rec: &Reconstruction<D>) -> Option<f64>
         return Some(rec3.area());
     }
     let rec2 = (rec as &dyn Any).downcast_ref::<Reconstruction<2>>()?;
-    Some(rec2.contour(rec2.params.spacing / 4.0).length)
+    Some(rec2.length())
 }
 
 /// Length (2D) or area (3D) of the `C_sph = C_I` level set near the particles `near` (for the

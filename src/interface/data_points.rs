@@ -173,13 +173,11 @@ fn sampler_support<const D: usize>(sampler: &ColorSampler<'_, D>) -> f64 {
 /// the tangent planes ([`tangent_seeded_points`]); in 2D they fill each surface particle's cell
 /// ([`cell_seeded_points`]).
 ///
-/// 2D keeps the cell seeds because its validated numbers were measured with them. The tangent
-/// seeds give the 2D shapes the same curvature within the lattice's scatter (mean over the
-/// non-conic shapes 16.0% against 16.2% RMS, `cargo test --release --test shapes -- --nocapture
-/// --include-ignored`), but they move the no-slip sessile drop of 60 degrees from 59.9 to 63.1
-/// degrees and its pressure from 0.993 to 0.911 `sigma / R` (`tests/wetting.rs`), and in 2D the
-/// cell seeds cost about a fifth of the reconstruction (16 seeds a surface particle at the
-/// solver's spacing) rather than most of it.
+/// 2D keeps the cell seeds, though at the solver's spacing (16 seeds a surface particle) they
+/// are half of its reconstruction (3.0 of 5.7 ms on the square droplet, one thread; 0.55 ms with
+/// the tangent seeds). The tangent seeds give the 2D shapes the same curvature within the
+/// lattice's scatter, but they move the no-slip sessile drop of 60 degrees from 59.9 to 63.0
+/// degrees and its pressure from 1.03 to 0.91 `sigma / R` (`tests/wetting.rs`).
 pub(crate) fn contour_points<const D: usize>(
     sampler: &ColorSampler<'_, D>,
     positions: &[Vector<D>],

@@ -333,6 +333,20 @@ impl Reconstruction<2> {
         let seeds = self.band_eval_points();
         contour::colour_contour_near(|x| self.fit.value(x), &seeds, grid_spacing, self.params.h)
     }
+
+    /// Length of `C_rbf = C_I` (`chi = "auto"` in 2D): its vertices solved onto the level on a
+    /// grid of one spacing near the band, the arcs through them summed
+    /// ([`contour::level_contour_near`]).
+    pub fn length(&self) -> f64 {
+        let seeds = self.band_eval_points();
+        contour::level_contour_near(
+            |x| self.fit.value(x),
+            &seeds,
+            self.params.spacing,
+            self.params.h,
+        )
+        .length
+    }
 }
 
 fn check(
