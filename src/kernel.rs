@@ -28,6 +28,14 @@ pub trait Kernel: Send + Sync {
         }
     }
 
+    /// `W(r)` and `W'(r) / r` together, each the value of [`Kernel::w`] and
+    /// [`Kernel::dw_over_r`] to the last bit; a kernel whose two share their arithmetic computes
+    /// it once (the colour's samples, the reconstruction's hot path, take both at every pair).
+    #[inline]
+    fn w_and_dw_over_r(&self, r: f64) -> (f64, f64) {
+        (self.w(r), self.dw_over_r(r))
+    }
+
     /// Gradient with respect to `x_i` of `W(|x_i - x_j|)`, given `rij = x_i - x_j` and `r = |rij|`.
     #[inline]
     fn grad_w<const D: usize>(&self, rij: &Vector<D>, r: f64) -> Vector<D>
@@ -92,6 +100,26 @@ impl Kernel for QuinticSpline {
         };
         let v = -5.0 * p4(3.0) + 30.0 * p4(2.0) - 75.0 * p4(1.0);
         self.alpha * v / self.h
+    }
+    #[inline]
+    fn w_and_dw_over_r(&self, r: f64) -> (f64, f64) {
+        // The truncated powers of `w` and `dw` from one `(k - q)_+` each, in the same operations
+        // (`x^5` as `x^4 x`), so both are theirs to the last bit.
+        let q = r / self.h;
+        let p45 = |k: f64| {
+            let x = (k - q).max(0.0);
+            let x2 = x * x;
+            let x4 = x2 * x2;
+            (x4, x4 * x)
+        };
+        let ((a4, a5), (b4, b5), (c4, c5)) = (p45(3.0), p45(2.0), p45(1.0));
+        let w = self.alpha * (a5 - 6.0 * b5 + 15.0 * c5);
+        let dw_over_r = if r <= 1e-12 * self.h {
+            0.0
+        } else {
+            self.alpha * (-5.0 * a4 + 30.0 * b4 - 75.0 * c4) / self.h / r
+        };
+        (w, dw_over_r)
     }
 }
 
@@ -210,11 +238,37 @@ impl Kernel for AnyKernel {
             Self::WendlandC2(k) => k.dw(r),
         }
     }
+    #[inline]
+    fn w_and_dw_over_r(&self, r: f64) -> (f64, f64) {
+        match self {
+            Self::Quintic(k) => k.w_and_dw_over_r(r),
+            Self::WendlandC2(k) => k.w_and_dw_over_r(r),
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The joint value and derivative are the separate ones to the last bit, across every piece
+    /// of each kernel, at zero and beyond the support.
+    #[test]
+    fn the_joint_value_and_derivative_are_the_separate_ones() {
+        for dim in 1..=3 {
+            for k in [
+                AnyKernel::new(KernelKind::Quintic, 0.7, dim),
+                AnyKernel::new(KernelKind::WendlandC2, 0.7, dim),
+            ] {
+                for i in 0..=4000 {
+                    let r = i as f64 * 1e-3 * k.support() / 3.0;
+                    let (w, d) = k.w_and_dw_over_r(r);
+                    assert_eq!(w.to_bits(), k.w(r).to_bits(), "W at {r}");
+                    assert_eq!(d.to_bits(), k.dw_over_r(r).to_bits(), "W'/r at {r}");
+                }
+            }
+        }
+    }
 
     /// Integral of `W` over `R^dim` by the midpoint rule on a fine grid.
     fn integrate(k: &impl Kernel, dim: usize, n: usize) -> f64 {

@@ -99,8 +99,9 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
         let mut c = 0.0;
         let mut g = Vector::<D>::zeros();
         self.for_each_colouring(x, |d, r| {
-            c += self.kernel.w(r);
-            g += self.kernel.grad_w(&d, r);
+            let (w, dw_over_r) = self.kernel.w_and_dw_over_r(r);
+            c += w;
+            g += d * dw_over_r;
         });
         (c * self.volume, g * self.volume)
     }
