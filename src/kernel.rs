@@ -21,11 +21,7 @@ pub trait Kernel: Send + Sync {
     /// `W'(r) / r`, zero at `r = 0` (where `grad W` vanishes): `grad_i W = (x_i - x_j) W'(r) / r`.
     #[inline]
     fn dw_over_r(&self, r: f64) -> f64 {
-        if r <= 1e-12 * self.h() {
-            0.0
-        } else {
-            self.dw(r) / r
-        }
+        over_r(self.dw(r), r, self.h())
     }
 
     /// `W(r)` and `W'(r) / r` together, each the value of [`Kernel::w`] and
@@ -44,6 +40,12 @@ pub trait Kernel: Send + Sync {
     {
         rij * self.dw_over_r(r)
     }
+}
+
+/// `dw / r`, zero at `r = 0` (below `1e-12 h`), where `grad W` vanishes.
+#[inline]
+fn over_r(dw: f64, r: f64, h: f64) -> f64 {
+    if r <= 1e-12 * h { 0.0 } else { dw / r }
 }
 
 /// The quintic spline of Morris, Fox & Zhu (1997), support `3h` (the paper's kernel, Section II).
@@ -76,50 +78,41 @@ impl Kernel for QuinticSpline {
     }
     #[inline]
     fn w(&self, r: f64) -> f64 {
-        // Truncated powers `(k - q)_+^5` without branches, as in `dw`: the colour sums this over
-        // every pair, with `q` at random across the pieces. A piece that is cut off adds an exact
-        // zero, so the value is the piecewise form's to the last bit.
-        let q = r / self.h;
-        let p5 = |k: f64| {
-            let x = (k - q).max(0.0);
-            let x2 = x * x;
-            x2 * x2 * x
-        };
-        self.alpha * (p5(3.0) - 6.0 * p5(2.0) + 15.0 * p5(1.0))
+        // The colour sums this over every pair, with `q` at random across the pieces. A piece
+        // that is cut off adds an exact zero, so the value is the piecewise form's to the last
+        // bit.
+        let [(_, a5), (_, b5), (_, c5)] = self.truncated_powers(r);
+        self.alpha * (a5 - 6.0 * b5 + 15.0 * c5)
     }
     #[inline]
     fn dw(&self, r: f64) -> f64 {
-        // The three pieces as truncated powers, `(k - q)_+^4`, without branches: the neighbour
-        // search evaluates this for every pair in a loop that then vectorises. It is the same
-        // function as the piecewise form, piece for piece.
-        let q = r / self.h;
-        let p4 = |k: f64| {
-            let x = (k - q).max(0.0);
-            let x2 = x * x;
-            x2 * x2
-        };
-        let v = -5.0 * p4(3.0) + 30.0 * p4(2.0) - 75.0 * p4(1.0);
-        self.alpha * v / self.h
+        // The neighbour search evaluates this for every pair in a loop that then vectorises. It
+        // is the same function as the piecewise form, piece for piece.
+        let [(a4, _), (b4, _), (c4, _)] = self.truncated_powers(r);
+        self.alpha * (-5.0 * a4 + 30.0 * b4 - 75.0 * c4) / self.h
     }
     #[inline]
     fn w_and_dw_over_r(&self, r: f64) -> (f64, f64) {
-        // The truncated powers of `w` and `dw` from one `(k - q)_+` each, in the same operations
-        // (`x^5` as `x^4 x`), so both are theirs to the last bit.
+        let [(a4, a5), (b4, b5), (c4, c5)] = self.truncated_powers(r);
+        let w = self.alpha * (a5 - 6.0 * b5 + 15.0 * c5);
+        let dw = self.alpha * (-5.0 * a4 + 30.0 * b4 - 75.0 * c4) / self.h;
+        (w, over_r(dw, r, self.h))
+    }
+}
+
+impl QuinticSpline {
+    /// The three pieces as truncated powers without branches: `((k - q)_+^4, (k - q)_+^5)` for
+    /// `k = 3, 2, 1`, `q = r / h`, the fifth power as the fourth times `(k - q)_+` (inlined,
+    /// each caller keeps only the powers it uses).
+    #[inline]
+    fn truncated_powers(&self, r: f64) -> [(f64, f64); 3] {
         let q = r / self.h;
-        let p45 = |k: f64| {
+        [3.0, 2.0, 1.0].map(|k: f64| {
             let x = (k - q).max(0.0);
             let x2 = x * x;
             let x4 = x2 * x2;
             (x4, x4 * x)
-        };
-        let ((a4, a5), (b4, b5), (c4, c5)) = (p45(3.0), p45(2.0), p45(1.0));
-        let w = self.alpha * (a5 - 6.0 * b5 + 15.0 * c5);
-        let dw_over_r = if r <= 1e-12 * self.h {
-            0.0
-        } else {
-            self.alpha * (-5.0 * a4 + 30.0 * b4 - 75.0 * c4) / self.h / r
-        };
-        (w, dw_over_r)
+        })
     }
 }
 

@@ -513,31 +513,31 @@ fn arc_length(p: &Polyline) -> f64 {
             0.0
         }
     };
-    let curvature_at = |k: usize| -> Option<f64> {
-        let prev = if k > 0 {
-            k - 1
-        } else if p.closed {
-            n - 1
-        } else {
-            return None;
-        };
-        let next = if k + 1 < n {
-            k + 1
-        } else if p.closed {
-            0
-        } else {
-            return None;
-        };
-        (n >= 3).then(|| menger(&p.points[prev], &p.points[k], &p.points[next]))
-    };
+    // Each vertex's curvature once; none at the ends of an open line.
+    let curvature: Vec<Option<f64>> = (0..n)
+        .map(|k| {
+            let prev = if k > 0 {
+                k - 1
+            } else if p.closed {
+                n - 1
+            } else {
+                return None;
+            };
+            let next = if k + 1 < n {
+                k + 1
+            } else if p.closed {
+                0
+            } else {
+                return None;
+            };
+            (n >= 3).then(|| menger(&p.points[prev], &p.points[k], &p.points[next]))
+        })
+        .collect();
     (0..segments)
         .map(|s| {
             let (a, b) = (s, (s + 1) % n);
             let c = (p.points[b] - p.points[a]).norm();
-            let ks: Vec<f64> = [curvature_at(a), curvature_at(b)]
-                .into_iter()
-                .flatten()
-                .collect();
+            let ks: Vec<f64> = [curvature[a], curvature[b]].into_iter().flatten().collect();
             let kappa = if ks.is_empty() {
                 0.0
             } else {
