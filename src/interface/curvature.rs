@@ -34,17 +34,23 @@ pub fn normal_and_curvature<const D: usize>(e: &FieldEval<D>) -> Option<(Vector<
 
 /// Newton projection of `x` onto `value = level` along the gradient: `x <- x - (S - level) g / |g|^2`,
 /// each step capped at `max_step` (the field is only locally linear); `None` if the gradient
-/// vanishes on the way.
+/// vanishes on the way. `at_x`, when given, is the field at `x` already evaluated.
+///
+/// The iteration stops after a step below `1e-6 max_step`: Newton's error after a step `s` is
+/// about `s^2` over the level set's radius, so the point is then within `1e-12 max_step` of the
+/// level set, and the evaluation that would confirm it is saved.
 pub fn project_to_level<const D: usize>(
     eval: impl Fn(&Vector<D>) -> FieldEval<D>,
     x: &Vector<D>,
+    at_x: Option<FieldEval<D>>,
     level: f64,
     iterations: usize,
     max_step: f64,
 ) -> Option<Vector<D>> {
     let mut y = *x;
+    let mut known = at_x;
     for _ in 0..iterations {
-        let e = eval(&y);
+        let e = known.take().unwrap_or_else(|| eval(&y));
         let g2 = e.gradient.norm_squared();
         if g2.is_nan() || g2 <= 0.0 {
             return None;
@@ -56,7 +62,7 @@ pub fn project_to_level<const D: usize>(
         } else {
             step
         };
-        if s < 1e-12 * max_step {
+        if s < 1e-6 * max_step {
             break;
         }
     }

@@ -110,6 +110,17 @@ fn patch_levels<const D: usize>(centres: &[Vector<D>], radii: &[f64]) -> Vec<Pat
         .collect()
 }
 
+/// Wendland C2 bump `(1 - q)^4 (4 q + 1)`, `q = r / radius`: its value alone, the same bits as
+/// [`weight`]'s (the diffuse blend and every value-only evaluation need no more).
+#[inline]
+fn weight_value<const D: usize>(d: &Vector<D>, radius: f64) -> f64 {
+    let q = d.norm() / radius;
+    if q >= 1.0 {
+        return 0.0;
+    }
+    (1.0 - q).powi(4) * (4.0 * q + 1.0)
+}
+
 /// Wendland C2 bump `(1 - q)^4 (4 q + 1)`, `q = r / radius`: value, gradient, Hessian in `x`.
 fn weight<const D: usize>(d: &Vector<D>, radius: f64) -> (f64, Vector<D>, SMatrix<f64, D, D>) {
     let r = d.norm();
@@ -317,18 +328,23 @@ impl<const D: usize> PartitionOfUnity<D> {
         let mut n = FieldEval::<D>::zero();
         let mut w = FieldEval::<D>::zero();
         let mut visit = |p: usize, d: Vector<D>| {
-            let (wp, gw, hw) = weight(&d, self.radii[p]);
-            if wp <= 0.0 {
-                return;
-            }
-            let s = self.patches[p].eval(x);
             if self.diffuse {
+                let wp = weight_value(&d, self.radii[p]);
+                if wp <= 0.0 {
+                    return;
+                }
+                let s = self.patches[p].eval(x);
                 n.value += wp * s.value;
                 n.gradient += s.gradient * wp;
                 n.hessian += s.hessian * wp;
                 w.value += wp;
                 return;
             }
+            let (wp, gw, hw) = weight(&d, self.radii[p]);
+            if wp <= 0.0 {
+                return;
+            }
+            let s = self.patches[p].eval(x);
             let cross = gw * s.gradient.transpose();
             n.value += wp * s.value;
             n.gradient += s.gradient * wp + gw * s.value;
@@ -367,18 +383,7 @@ impl<const D: usize> PartitionOfUnity<D> {
     /// put spurious pieces of `C_rbf = C_I` deep inside or outside the drop. The linearisation keeps
     /// the sign of `C - C_I` there.
     fn diffuse_blend(&self, x: &Vector<D>, n: FieldEval<D>, w: f64) -> FieldEval<D> {
-        let tau = match &self.reach {
-            None => 1.0,
-            // Most points asked for lie well within the reach, and one interface point within
-            // half of it settles `tau`.
-            Some((pts, grid, delta)) if grid.any_near(pts, x, 0.5 * delta) => 1.0,
-            Some((pts, grid, delta)) => {
-                let mut d2 = f64::INFINITY;
-                grid.for_each_near(pts, x, *delta, |_, _, r| d2 = d2.min(r));
-                let q = ((d2 - 0.5 * delta) / (0.5 * delta)).clamp(0.0, 1.0);
-                1.0 - q * q * (3.0 - 2.0 * q)
-            }
-        };
+        let tau = self.reach_weight(x);
         let blended = (w > 0.0).then(|| FieldEval {
             value: n.value / w,
             gradient: n.gradient / w,
@@ -405,6 +410,23 @@ impl<const D: usize> PartitionOfUnity<D> {
         }
     }
 
+    /// The diffuse blend's share `tau` at `x`: one within half the reach of the interface
+    /// points, a C1 step to zero at the reach ([`Self::diffuse_blend`]).
+    fn reach_weight(&self, x: &Vector<D>) -> f64 {
+        match &self.reach {
+            None => 1.0,
+            // Most points asked for lie well within the reach, and one interface point within
+            // half of it settles `tau`.
+            Some((pts, grid, delta)) if grid.any_near(pts, x, 0.5 * delta) => 1.0,
+            Some((pts, grid, delta)) => {
+                let mut d2 = f64::INFINITY;
+                grid.for_each_near(pts, x, *delta, |_, _, r| d2 = d2.min(r));
+                let q = ((d2 - 0.5 * delta) / (0.5 * delta)).clamp(0.0, 1.0);
+                1.0 - q * q * (3.0 - 2.0 * q)
+            }
+        }
+    }
+
     /// The patch whose centre is nearest to `x`.
     fn nearest_patch(&self, x: &Vector<D>) -> usize {
         (0..self.centres.len())
@@ -416,9 +438,48 @@ impl<const D: usize> PartitionOfUnity<D> {
             .expect("at least one patch")
     }
 
-    /// Blended value only.
+    /// Blended value only: [`Self::eval`]'s value to the bit, without the derivatives (the
+    /// contour of `chi`'s length and the projections ask for nothing else).
     pub fn value(&self, x: &Vector<D>) -> f64 {
-        self.eval(x).value
+        let (mut n, mut w) = (0.0, 0.0);
+        for l in &self.levels {
+            l.grid.for_each_near(&l.centres, x, l.radius, |k, d, _| {
+                let p = l.patches[k];
+                let wp = weight_value(&d, self.radii[p]);
+                if wp > 0.0 {
+                    n += wp * self.patches[p].value(x);
+                    w += wp;
+                }
+            });
+        }
+        let blend = if self.diffuse {
+            self.diffuse_value(x, n, w)
+        } else if w <= 0.0 {
+            self.patches[self.nearest_patch(x)].value(x)
+        } else {
+            n / w
+        };
+        match &self.base {
+            None => blend,
+            Some(b) => blend + b.value(x),
+        }
+    }
+
+    /// [`Self::diffuse_blend`]'s value alone.
+    fn diffuse_value(&self, x: &Vector<D>, n: f64, w: f64) -> f64 {
+        let tau = self.reach_weight(x);
+        if w > 0.0 && tau >= 1.0 {
+            return n / w;
+        }
+        let nearest = self.nearest_patch(x);
+        let c = self.centres[nearest];
+        let e = self.patches[nearest].eval(&c);
+        let lin = e.value + e.gradient.dot(&(x - c));
+        if w > 0.0 {
+            tau * (n / w) + (1.0 - tau) * lin
+        } else {
+            lin
+        }
     }
 }
 

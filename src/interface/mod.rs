@@ -660,8 +660,9 @@ fn reconstruct_from<const D: usize>(
                 }
                 f => (f, false),
             };
-            let c_here = own.value(x);
-            let Some(foot) = project_to_level(|y| own.eval(y), x, C_INTERFACE, 8, p.h)
+            let at_x = own.eval(x);
+            let c_here = at_x.value;
+            let Some(foot) = project_to_level(|y| own.eval(y), x, Some(at_x), C_INTERFACE, 8, p.h)
                 .filter(|s| (s - x).norm() <= max_depth)
             else {
                 return (*x, Vector::zeros(), 0.0, c_here, false, unresolved);

@@ -478,19 +478,15 @@ impl<const D: usize> CubicRbf<D> {
         self.lambda.iter().map(|l| l / s3).collect()
     }
 
-    /// `S(x)`.
+    /// `S(x)`: [`Self::eval`]'s value to the bit (the same sums in the same order).
     pub fn value(&self, x: &Vector<D>) -> f64 {
         let y = (x - self.origin) / self.scale;
-        let s: f64 = self
-            .centres
-            .iter()
-            .zip(&self.lambda)
-            .map(|(yk, lk)| {
-                let r = (y - yk).norm();
-                lk * r * r * r
-            })
-            .sum();
-        s + self.c0 + self.c.dot(&y) + y.dot(&(self.quad * y))
+        let mut s = 0.0;
+        for (yk, &lk) in self.centres.iter().zip(&self.lambda) {
+            let r = (y - yk).norm();
+            s += lk * r * r * r;
+        }
+        s + (self.c0 + self.c.dot(&y) + y.dot(&(self.quad * y)))
     }
 
     /// `S`, `grad S` and `H S` at `x` (paper Section III-C with `phi = r^3`:
