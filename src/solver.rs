@@ -16,7 +16,7 @@ use crate::viscosity::{
     MAX_ITERATIONS, TOLERANCE, ViscositySolver, ViscousBuffers, ViscousOperator,
     solve_backward_euler,
 };
-use crate::voids::outer_surface;
+use crate::voids::{hole_rims, outer_surface};
 use crate::walls::{WallPairs, Walls, sums as wall_sums, wetting};
 use std::f64::consts::PI;
 
@@ -731,7 +731,8 @@ impl<const D: usize> Simulation<D> {
 
         self.time += dt;
         self.step_count += 1;
-        self.check_stability(&poisson)?;
+        self.check_stability(&poisson)
+            .map_err(|e| self.with_hole_hint(e))?;
         Ok(StepInfo {
             dt,
             poisson,
@@ -786,6 +787,44 @@ impl<const D: usize> Simulation<D> {
         }
         self.workspace.nl_shift = nl;
         self.workspace.wall_pairs_shift = wp;
+    }
+
+    /// `e` with a hint where the run has no particle shifting and holes have opened inside the
+    /// fluid: a strong strain clumps an unshifted lattice into lines along its outflow axis, with
+    /// holes beside them, and the surface force at those holes, or the pressure's free surface
+    /// at their rims, is what blows such a run up (the benches' free drop at 10k particles with
+    /// `rbf`, `docs/performance.md`).
+    fn with_hole_hint(&self, e: SimError) -> SimError {
+        match e {
+            SimError::Unstable {
+                quantity,
+                value,
+                mut why,
+                step,
+                time,
+            } if self.params.shifting.is_none() => {
+                let rims = hole_rims(
+                    &self.particles.pos,
+                    &self.particles.free_surface,
+                    self.params.spacing,
+                    &self.domain,
+                );
+                if rims > 0 {
+                    why.push_str(&format!(
+                        "; {rims} free-surface particles rim holes inside the fluid, where the \
+                         flow has clumped the particles: `numerics.shifting = true` closes such holes"
+                    ));
+                }
+                SimError::Unstable {
+                    quantity,
+                    value,
+                    why,
+                    step,
+                    time,
+                }
+            }
+            e => e,
+        }
     }
 
     fn check_stability(&self, poisson: &SolveInfo) -> Result<(), SimError> {

@@ -106,9 +106,39 @@ pub fn outer_surface<const D: usize>(
         .collect()
 }
 
+/// How many `free_surface` particles rim a hole inside the fluid rather than face the outer void
+/// ([`outer_surface`]).
+pub fn hole_rims<const D: usize>(
+    pos: &[Vector<D>],
+    free_surface: &[bool],
+    spacing: f64,
+    domain: &Domain<D>,
+) -> usize {
+    outer_surface(pos, free_surface, spacing, domain)
+        .iter()
+        .zip(free_surface)
+        .filter(|(outer, fs)| **fs && !**outer)
+        .count()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_rims_of_a_hole_are_counted() {
+        let pos = disc_with_hole(12.0, 3.0);
+        let fs: Vec<bool> = pos
+            .iter()
+            .map(|x| x.norm() > 11.0 || x.norm() < 4.0)
+            .collect();
+        let rim = pos.iter().filter(|x| x.norm() < 4.0).count();
+        assert!(rim > 0);
+        assert_eq!(hole_rims(&pos, &fs, 1.0, &Domain::Free), rim);
+        let solid = disc_with_hole(12.0, 0.0);
+        let fs: Vec<bool> = solid.iter().map(|x| x.norm() > 11.0).collect();
+        assert_eq!(hole_rims(&solid, &fs, 1.0, &Domain::Free), 0);
+    }
 
     /// `outer_surface` with the union of `surface` and `rim` flagged: every `surface` particle
     /// faces the void, no `rim` particle does.
