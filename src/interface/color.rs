@@ -108,10 +108,11 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
 
     /// Newton projection of `x` onto the level set `C_sph = level` along the colour gradient.
     ///
-    /// The iteration stops after a step below `1e-5 h`: Newton's error after a step `s` is about
-    /// `s^2 / h` here (the colour's slope changes over a smoothing length), so the point is then
-    /// within about `1e-10 h` of the level set, and the sample that would confirm it is saved (a
-    /// fifth of the samples of the 2D data points' placement).
+    /// The iteration stops after a step below `1e-10 h`, not earlier: stopping after one below
+    /// `1e-5 h` (where the next step would be about `1e-10 h`) saves a fifth of the 2D
+    /// placement's samples, but on a lattice it moves seeds that lie exactly the data points'
+    /// spacing apart across the thinning's bound, and the square droplet at 18 x 18 particles
+    /// (`validate square --quick`) ends at 0.3271 of its peak kinetic energy instead of 0.3285.
     ///
     /// Returns `None` when the gradient vanishes or the iteration does not settle within
     /// `max_step` of the start, so that seeds far from the interface are dropped rather than
@@ -152,7 +153,7 @@ impl<'a, const D: usize> ColorSampler<'a, D> {
             if (y - x).norm() > max_step {
                 return None;
             }
-            if s < 1e-5 * h {
+            if s < 1e-10 * h {
                 return Some((y, last));
             }
         }
