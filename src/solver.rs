@@ -794,37 +794,24 @@ impl<const D: usize> Simulation<D> {
     /// holes beside them, and the surface force at those holes, or the pressure's free surface
     /// at their rims, is what blows such a run up (the benches' free drop at 10k particles with
     /// `rbf`, `docs/performance.md`).
-    fn with_hole_hint(&self, e: SimError) -> SimError {
-        match e {
-            SimError::Unstable {
-                quantity,
-                value,
-                mut why,
-                step,
-                time,
-            } if self.params.shifting.is_none() => {
-                let rims = hole_rims(
-                    &self.particles.pos,
-                    &self.particles.free_surface,
-                    self.params.spacing,
-                    &self.domain,
-                );
-                if rims > 0 {
-                    why.push_str(&format!(
-                        "; {rims} free-surface particles rim holes inside the fluid, where the \
-                         flow has clumped the particles: `numerics.shifting = true` closes such holes"
-                    ));
-                }
-                SimError::Unstable {
-                    quantity,
-                    value,
-                    why,
-                    step,
-                    time,
-                }
+    fn with_hole_hint(&self, mut e: SimError) -> SimError {
+        if let SimError::Unstable { why, .. } = &mut e
+            && self.params.shifting.is_none()
+        {
+            let rims = hole_rims(
+                &self.particles.pos,
+                &self.particles.free_surface,
+                self.params.spacing,
+                &self.domain,
+            );
+            if rims > 0 {
+                why.push_str(&format!(
+                    "; {rims} free-surface particles rim holes inside the fluid, where the flow \
+                     has clumped the particles: `numerics.shifting = true` closes such holes"
+                ));
             }
-            e => e,
         }
+        e
     }
 
     fn check_stability(&self, poisson: &SolveInfo) -> Result<(), SimError> {

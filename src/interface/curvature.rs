@@ -42,15 +42,14 @@ pub fn normal_and_curvature<const D: usize>(e: &FieldEval<D>) -> Option<(Vector<
 pub fn project_to_level<const D: usize>(
     eval: impl Fn(&Vector<D>) -> FieldEval<D>,
     x: &Vector<D>,
-    at_x: Option<FieldEval<D>>,
+    mut at_x: Option<FieldEval<D>>,
     level: f64,
     iterations: usize,
     max_step: f64,
 ) -> Option<Vector<D>> {
     let mut y = *x;
-    let mut known = at_x;
     for _ in 0..iterations {
-        let e = known.take().unwrap_or_else(|| eval(&y));
+        let e = at_x.take().unwrap_or_else(|| eval(&y));
         let g2 = e.gradient.norm_squared();
         if g2.is_nan() || g2 <= 0.0 {
             return None;

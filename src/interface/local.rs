@@ -392,14 +392,7 @@ impl<const D: usize> PartitionOfUnity<D> {
         if let (Some(b), true) = (blended, tau >= 1.0) {
             return b;
         }
-        let nearest = self.nearest_patch(x);
-        let c = self.centres[nearest];
-        let e = self.patches[nearest].eval(&c);
-        let lin = FieldEval {
-            value: e.value + e.gradient.dot(&(x - c)),
-            gradient: e.gradient,
-            hessian: SMatrix::zeros(),
-        };
+        let lin = self.nearest_linearisation(x);
         match blended {
             None => lin,
             Some(b) => FieldEval {
@@ -407,6 +400,19 @@ impl<const D: usize> PartitionOfUnity<D> {
                 gradient: b.gradient * tau + lin.gradient * (1.0 - tau),
                 hessian: b.hessian * tau + lin.hessian * (1.0 - tau),
             },
+        }
+    }
+
+    /// The linearisation at its centre of the patch nearest to `x`, evaluated at `x`: what the
+    /// diffuse blend falls back to beyond the patches' reach.
+    fn nearest_linearisation(&self, x: &Vector<D>) -> FieldEval<D> {
+        let nearest = self.nearest_patch(x);
+        let c = self.centres[nearest];
+        let e = self.patches[nearest].eval(&c);
+        FieldEval {
+            value: e.value + e.gradient.dot(&(x - c)),
+            gradient: e.gradient,
+            hessian: SMatrix::zeros(),
         }
     }
 
@@ -471,10 +477,7 @@ impl<const D: usize> PartitionOfUnity<D> {
         if w > 0.0 && tau >= 1.0 {
             return n / w;
         }
-        let nearest = self.nearest_patch(x);
-        let c = self.centres[nearest];
-        let e = self.patches[nearest].eval(&c);
-        let lin = e.value + e.gradient.dot(&(x - c));
+        let lin = self.nearest_linearisation(x).value;
         if w > 0.0 {
             tau * (n / w) + (1.0 - tau) * lin
         } else {
