@@ -115,14 +115,18 @@ fn every_shape_within_five_percent() {
 /// A disordered filling (Poisson-disc points at the lattice's density) of a conic: the default fit
 /// follows the data's larger scatter (its tolerance is raised to it) and takes the conic; the
 /// discrepancy principle does the same on its own. Within the 7% bound for disordered sets;
-/// measured 0.23% / 0.65% / 0.63% / 2.9% (default) on the circles R/dx 20, 40 and the 2:1 and 3:1
-/// ellipses. With the lattice's fixed tolerances the default gave 35% / 87% / 25% / 2.9%.
+/// measured 0.23% / 0.65% / 2.4% / 0.63% / 2.3% (default) on the circles R/dx 20, 40, 80 and the
+/// 2:1 and 3:1 ellipses. With the lattice's fixed tolerances the default gave 35% / 87% / - /
+/// 25% / 2.9%; without the noise-ratio test ([`meniscus::interface::AdaptiveParams`]) the circle
+/// of R/dx 80, whose scatter estimate stays below the lattice's tolerance while its interface
+/// misses the circle by 0.21-0.29 dx RMS, 61% (536% at worst).
 #[test]
 fn disordered_conics_are_fitted_as_conics() {
     use meniscus::interface::shapes::poisson_disc_particles;
-    let curves: [Box<dyn ClosedCurve>; 4] = [
+    let curves: [Box<dyn ClosedCurve>; 5] = [
         Box::new(PolarDrop::circle(20.0)),
         Box::new(PolarDrop::circle(40.0)),
+        Box::new(PolarDrop::circle(80.0)),
         Box::new(Ellipse { a: 40.0, b: 20.0 }),
         Box::new(Ellipse { a: 72.0, b: 24.0 }),
     ];
@@ -144,7 +148,7 @@ fn disordered_conics_are_fitted_as_conics() {
 }
 
 /// Target not met: a disordered filling of every non-conic shape within 7% RMS. Measured with the
-/// default 11-71%, with the discrepancy principle 6.8-20%.
+/// default 11-45% (11-71% without the noise-ratio test), with the discrepancy principle 6.8-20%.
 #[test]
 #[ignore]
 fn disordered_shapes_within_seven_percent() {

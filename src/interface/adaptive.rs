@@ -13,8 +13,10 @@
 //!    centred on data points that no accepted patch covers yet, `spacing * radius` apart. A patch
 //!    takes the global conic if that conic's RMS distance from the patch's data points is at most
 //!    `tolerance` (in `dx`), else its own least-squares conic if that one fits within `tolerance`;
-//!    otherwise its points go to the next, smaller, level. On the last level every patch keeps its
-//!    own conic. An accepted patch covers the data points within `spacing * radius` of its centre.
+//!    otherwise, unless conics of half its size fit its data markedly better (the misfit is then
+//!    the data's scatter, not the shape: [`DEFAULT_NOISE_RATIO`]), its points go to the next,
+//!    smaller, level. On the last level every patch keeps its own conic. An accepted patch covers
+//!    the data points within `spacing * radius` of its centre.
 //! 3. the accepted patches are blended by Wendland weights of their own radii (a
 //!    [`PartitionOfUnity`] with diffuse derivatives), trusted within [`REACH`] of the interface
 //!    points only (beyond, the nearest patch's linearisation, so that no spurious level set
@@ -51,6 +53,10 @@ pub struct AdaptiveParams {
     /// Smoothing of a patch's own fit (scaled coordinates): infinite for the least-squares conic,
     /// finite for a cubic RBF with a quadratic tail ([`CubicRbf::fit_poly`]).
     pub patch_rho: f64,
+    /// Largest ratio of a patch's RMS misfit to that of the conics of its half-size sub-patches
+    /// at which the misfit is taken for the data's scatter rather than for the shape (see
+    /// [`DEFAULT_NOISE_RATIO`]); infinite to refine on the tolerance alone.
+    pub noise_ratio: f64,
 }
 
 impl Default for AdaptiveParams {
@@ -62,6 +68,7 @@ impl Default for AdaptiveParams {
             min_radius: 4.0,
             spacing: 0.5,
             patch_rho: f64::INFINITY,
+            noise_ratio: DEFAULT_NOISE_RATIO,
         }
     }
 }
@@ -76,6 +83,46 @@ pub const DEFAULT_TOLERANCE: f64 = 0.25;
 /// Default [`AdaptiveParams::max_distance`] in `dx`: rejects a conic that cuts a corner (the square's
 /// contour stays within 0.12 dx of the particle set's boundary with it, 0.37 dx without).
 pub const DEFAULT_MAX_DISTANCE: f64 = 0.5;
+
+/// Default [`AdaptiveParams::noise_ratio`]. A patch of 16 dx or more (at most half of its
+/// interface) whose conics, the global one and its own, both miss its data by more than the
+/// tolerance is refined only where conics of half its size fit its data better by more than this
+/// ratio of RMS distances; otherwise the misfit is the scatter of the data, not the shape, and the
+/// patch keeps the global conic, or else its own, where that lies within twice the tolerance
+/// (the guards: `NOISE_MAX`, `MIN_SUB_RADIUS`, `MAX_SHARE` in this module). On lattice and Poisson-disc
+/// circles and ellipses (R/dx 10 to 80, ellipses 2:1 and 3:1) the global conic misses the data of
+/// a patch of 16 dx by 1.0-1.63 times what its half-size conics do; on lobed drops, Cassini ovals
+/// and rounded rectangles by 1.8-40 times. A disordered particle set's interface wanders about
+/// the shape over more than the 4 dx the scatter estimate ([`estimate_noise`]) sees: without this
+/// test the global conic is refused on half the windows of a Poisson-disc circle of R/dx 80, and
+/// the 4 dx patches left give it 61% RMS curvature error (536% at worst); with it 2.4% (11.6%).
+/// `docs/validation/reconstruction.md` has the measurements.
+pub const DEFAULT_NOISE_RATIO: f64 = 1.5;
+
+/// How far (in tolerances) a fit kept by the [`AdaptiveParams::noise_ratio`] test may miss a
+/// patch's data (RMS).
+const NOISE_REACH: f64 = 2.0;
+
+/// How far (in RMS distances of the half-size conics, and at least `max_distance`) any data point
+/// of a patch may lie from a fit kept by the [`AdaptiveParams::noise_ratio`] test. Scatter puts
+/// few points beyond four RMS; a conic that cuts a corner misses the corner's points by more
+/// (the square droplet's first step: 0.73-0.89 dx against half-size conics of 0.11-0.13 dx RMS),
+/// and without this bound the test kept such conics and moved the square droplet's
+/// kinetic-energy history by 7.5% of its peak.
+const NOISE_MAX: f64 = 4.0;
+
+/// Smallest sub-patch radius (units of `dx`) of the [`AdaptiveParams::noise_ratio`] test: below
+/// it the half-size conics follow the lattice staircase (on the circles and ellipses their ratio
+/// to the global conic spreads over 1.1-3.3 at 8 dx, against 1.0-1.6 at 16 dx).
+const MIN_SUB_RADIUS: f64 = 8.0;
+
+/// Largest share of an interface's tested points that a patch of the
+/// [`AdaptiveParams::noise_ratio`] test may hold. A patch over most of a small interface has no
+/// context of its own (its conic is the global one), and there the half-size conics are the only
+/// local view: on the images of a wall that a sessile drop of 120 or 150 degrees is mirrored in,
+/// whose kink at the wall no conic fits, they read the kink as scatter (the sessile study's
+/// settled pressure at 120 degrees 5.0% from `sigma / R` against 3.0%).
+const MAX_SHARE: f64 = 0.5;
 
 /// Most data points a patch's own conic is fitted to. The patches of a 2D interface stay below
 /// it (a patch of 32 dx holds about 400 points at the solver's spacing); those of a 3D surface
@@ -108,6 +155,76 @@ fn passes(d: impl Iterator<Item = f64>, tol: f64, max: f64) -> bool {
         n += 1;
     }
     n > 0 && (s / n as f64).sqrt() <= tol
+}
+
+/// RMS of `d`; infinite when it is empty or holds a NaN.
+fn rms(d: impl Iterator<Item = f64>) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for v in d {
+        s += v * v;
+        n += 1;
+    }
+    if n == 0 || s.is_nan() {
+        f64::INFINITY
+    } else {
+        (s / n as f64).sqrt()
+    }
+}
+
+/// The conic of every `stride`-th normal triple of the data points `idx`, centred at `centre`.
+fn patch_conic<const D: usize>(
+    points: &[Vector<D>],
+    values: &[f64],
+    idx: &[usize],
+    centre: Vector<D>,
+    scale: f64,
+    degree: usize,
+) -> Option<CubicRbf<D>> {
+    let stride = idx.len().div_ceil(MAX_FIT_POINTS);
+    let fitted = idx.iter().filter(|&&k| (k / 3) % stride == 0);
+    let pts: Vec<Vector<D>> = fitted.clone().map(|&k| points[k]).collect();
+    let vals: Vec<f64> = fitted.map(|&k| values[k]).collect();
+    CubicRbf::fit_polynomial(&pts, &vals, centre, scale, degree).ok()
+}
+
+/// RMS distance of the tested data points among `idx` from the conics of sub-patches of radius
+/// `r` (centres `spacing * r` apart, each fitted to the points of `idx` within `r`), each point
+/// measured against the conic of its nearest sub-patch centre.
+#[allow(clippy::too_many_arguments)]
+fn sub_patch_rms<const D: usize>(
+    points: &[Vector<D>],
+    values: &[f64],
+    tested: &[bool],
+    idx: &[usize],
+    r: f64,
+    spacing: f64,
+    scale: f64,
+    degree: usize,
+) -> f64 {
+    let centres = thin(points, idx, spacing * r);
+    let fits: Vec<Option<CubicRbf<D>>> = centres
+        .iter()
+        .map(|&c| {
+            let sub: Vec<usize> = idx
+                .iter()
+                .copied()
+                .filter(|&k| (points[k] - points[c]).norm() <= r)
+                .collect();
+            patch_conic(points, values, &sub, points[c], scale, degree)
+        })
+        .collect();
+    rms(idx.iter().filter(|&&k| tested[k]).map(|&k| {
+        let nearest = (0..centres.len())
+            .min_by(|&a, &b| {
+                let da = (points[centres[a]] - points[k]).norm_squared();
+                let db = (points[centres[b]] - points[k]).norm_squared();
+                da.total_cmp(&db)
+            })
+            .expect("a patch holds its own centre");
+        fits[nearest]
+            .as_ref()
+            .map_or(f64::INFINITY, |f| distance(f, &points[k], values[k], scale))
+    }))
 }
 
 /// Indices of `candidates` at least `min_dist` apart (greedy, in the given order).
@@ -203,6 +320,7 @@ pub(crate) fn fit_adaptive<const D: usize>(
     } else {
         vec![true; m]
     };
+    let n_tested = tested.iter().filter(|&&b| b).count();
     let d_global: Vec<f64> = points
         .par_iter()
         .zip(values)
@@ -246,11 +364,11 @@ pub(crate) fn fit_adaptive<const D: usize>(
                 }
                 // A large patch of a surface in 3D holds thousands of points; its conic is fitted
                 // to every `stride`-th group of three (a normal triple) and tested on them all.
-                let stride = idx.len().div_ceil(MAX_FIT_POINTS);
-                let fitted = idx.iter().filter(|&&k| (k / 3) % stride == 0);
-                let pts: Vec<Vector<D>> = fitted.clone().map(|&k| points[k]).collect();
-                let vals: Vec<f64> = fitted.map(|&k| values[k]).collect();
                 let own = if ap.patch_rho.is_finite() {
+                    let stride = idx.len().div_ceil(MAX_FIT_POINTS);
+                    let fitted = idx.iter().filter(|&&k| (k / 3) % stride == 0);
+                    let pts: Vec<Vector<D>> = fitted.clone().map(|&k| points[k]).collect();
+                    let vals: Vec<f64> = fitted.map(|&k| values[k]).collect();
                     CubicRbf::fit_poly(
                         &pts,
                         &vals,
@@ -259,18 +377,58 @@ pub(crate) fn fit_adaptive<const D: usize>(
                         super::RhoChoice::Fixed(ap.patch_rho),
                         degree,
                     )
+                    .ok()
                 } else {
-                    CubicRbf::fit_polynomial(&pts, &vals, points[c], scale, degree)
-                }
-                .ok()?;
+                    patch_conic(points, values, &idx, points[c], scale, degree)
+                }?;
+                let d_own = |k: usize| distance(&own, &points[k], values[k], scale);
                 let fits = passes(
-                    idx.iter()
-                        .filter(|&&k| tested[k])
-                        .map(|&k| distance(&own, &points[k], values[k], scale)),
+                    idx.iter().filter(|&&k| tested[k]).map(|&k| d_own(k)),
                     ap.tolerance,
                     ap.max_distance,
                 );
-                (last || fits).then_some((c, Some(own)))
+                if last || fits {
+                    return Some((c, Some(own)));
+                }
+                let n_here = idx.iter().filter(|&&k| tested[k]).count();
+                if !ap.noise_ratio.is_finite()
+                    || 0.5 * r_dx < MIN_SUB_RADIUS
+                    || n_here as f64 > MAX_SHARE * n_tested as f64
+                {
+                    return None;
+                }
+                let r_sub = sub_patch_rms(
+                    points,
+                    values,
+                    &tested,
+                    &idx,
+                    0.5 * r,
+                    ap.spacing,
+                    scale,
+                    degree,
+                );
+                if r_sub > ap.tolerance {
+                    return None;
+                }
+                let r_global = rms(idx.iter().filter(|&&k| tested[k]).map(|&k| d_global[k]));
+                let r_own = rms(idx.iter().filter(|&&k| tested[k]).map(|&k| d_own(k)));
+                let reach = NOISE_REACH * ap.tolerance;
+                let max_d = ap.max_distance.max(NOISE_MAX * r_sub);
+                let within = |d: &dyn Fn(usize) -> f64| {
+                    idx.iter()
+                        .filter(|&&k| tested[k])
+                        .all(|&k| d(k).abs() <= max_d)
+                };
+                if r_global <= ap.noise_ratio * r_sub
+                    && r_global <= reach
+                    && within(&|k| d_global[k])
+                {
+                    Some((c, None))
+                } else if r_own <= ap.noise_ratio * r_sub && r_own <= reach && within(&d_own) {
+                    Some((c, Some(own)))
+                } else {
+                    None
+                }
             })
             .collect();
         let cgrid = CellGrid::new(points, step);
