@@ -292,7 +292,7 @@ fn p3(t: f64) -> f64 {
 /// particles: lobed spheres (an axial `P_3` lobe, three lobes about the axis), a Cassini body of
 /// revolution with a concave waist, and a rounded cube (`x^4 + y^4 + z^4 = R^4`, smallest radius
 /// of curvature 9.5 dx), with a sphere through the same finite-difference curvature as a check.
-/// Measured (default fit): 0.09%, 4.4%, 7.3%, 7.1% and 13.6%.
+/// Measured (default fit): 0.09%, 4.4%, 7.3%, 7.1% and 13.2%.
 #[test]
 #[ignore = "target not met: three of four non-quadric bodies above 5% RMS"]
 fn non_quadric_bodies_within_five_percent() {
