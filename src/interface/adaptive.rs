@@ -227,6 +227,67 @@ fn sub_patch_rms<const D: usize>(
     }))
 }
 
+/// A patch's data points (`idx` into `points`, `values`), with the points its fits are tested on
+/// and the number of such points on its interface.
+struct Patch<'a, const D: usize> {
+    points: &'a [Vector<D>],
+    values: &'a [f64],
+    tested: &'a [bool],
+    idx: &'a [usize],
+    n_tested: usize,
+}
+
+impl<const D: usize> Patch<'_, D> {
+    fn tested(&self) -> impl Iterator<Item = usize> + '_ {
+        self.idx.iter().copied().filter(|&k| self.tested[k])
+    }
+
+    /// The [`AdaptiveParams::noise_ratio`] test on a patch that neither the global conic (its
+    /// distances `d_global`) nor its own conic `own` fits within the tolerance: `Some(false)` to
+    /// keep the global conic, `Some(true)` its own, `None` to refine. `r_sub` is the radius of
+    /// the half-size sub-patches.
+    fn keeps_for_scatter(
+        &self,
+        d_global: &[f64],
+        own: &CubicRbf<D>,
+        r_sub: f64,
+        scale: f64,
+        degree: usize,
+        ap: &AdaptiveParams,
+    ) -> Option<bool> {
+        if self.tested().count() as f64 > MAX_SHARE * self.n_tested as f64 {
+            return None;
+        }
+        let (points, values) = (self.points, self.values);
+        let rms_sub = sub_patch_rms(
+            points,
+            values,
+            self.tested,
+            self.idx,
+            r_sub,
+            ap.spacing,
+            scale,
+            degree,
+        );
+        if rms_sub > ap.tolerance {
+            return None;
+        }
+        let d_own = |k: usize| distance(own, &points[k], values[k], scale);
+        let max_d = ap.max_distance.max(NOISE_MAX * rms_sub);
+        let kept = |d: &dyn Fn(usize) -> f64| {
+            rms(self.tested().map(d)) <= (ap.noise_ratio * rms_sub).min(NOISE_REACH * ap.tolerance)
+                && self.tested().all(|k| d(k).abs() <= max_d)
+        };
+        if kept(&|k| d_global[k]) {
+            Some(false)
+        } else if kept(&d_own) {
+            Some(true)
+        } else {
+            None
+        }
+    }
+}
+
 /// Indices of `candidates` at least `min_dist` apart (greedy, in the given order).
 fn thin<const D: usize>(points: &[Vector<D>], candidates: &[usize], min_dist: f64) -> Vec<usize> {
     let sub: Vec<Vector<D>> = candidates.iter().map(|&k| points[k]).collect();
@@ -390,45 +451,19 @@ pub(crate) fn fit_adaptive<const D: usize>(
                 if last || fits {
                     return Some((c, Some(own)));
                 }
-                let n_here = idx.iter().filter(|&&k| tested[k]).count();
-                if !ap.noise_ratio.is_finite()
-                    || 0.5 * r_dx < MIN_SUB_RADIUS
-                    || n_here as f64 > MAX_SHARE * n_tested as f64
-                {
+                if !ap.noise_ratio.is_finite() || 0.5 * r_dx < MIN_SUB_RADIUS {
                     return None;
                 }
-                let r_sub = sub_patch_rms(
+                let patch = Patch {
                     points,
                     values,
-                    &tested,
-                    &idx,
-                    0.5 * r,
-                    ap.spacing,
-                    scale,
-                    degree,
-                );
-                if r_sub > ap.tolerance {
-                    return None;
-                }
-                let r_global = rms(idx.iter().filter(|&&k| tested[k]).map(|&k| d_global[k]));
-                let r_own = rms(idx.iter().filter(|&&k| tested[k]).map(|&k| d_own(k)));
-                let reach = NOISE_REACH * ap.tolerance;
-                let max_d = ap.max_distance.max(NOISE_MAX * r_sub);
-                let within = |d: &dyn Fn(usize) -> f64| {
-                    idx.iter()
-                        .filter(|&&k| tested[k])
-                        .all(|&k| d(k).abs() <= max_d)
+                    tested: &tested,
+                    idx: &idx,
+                    n_tested,
                 };
-                if r_global <= ap.noise_ratio * r_sub
-                    && r_global <= reach
-                    && within(&|k| d_global[k])
-                {
-                    Some((c, None))
-                } else if r_own <= ap.noise_ratio * r_sub && r_own <= reach && within(&d_own) {
-                    Some((c, Some(own)))
-                } else {
-                    None
-                }
+                patch
+                    .keeps_for_scatter(&d_global, &own, 0.5 * r, scale, degree, &ap)
+                    .map(|keep_own| (c, keep_own.then_some(own)))
             })
             .collect();
         let cgrid = CellGrid::new(points, step);
