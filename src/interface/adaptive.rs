@@ -171,7 +171,22 @@ fn rms(d: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
-/// The conic of every `stride`-th normal triple of the data points `idx`, centred at `centre`.
+/// The data points among `idx` (and their values) that a patch's own fit is made of. A large
+/// patch of a surface in 3D holds thousands of points; its fit is made of every `stride`-th group
+/// of three (a normal triple), at most about [`MAX_FIT_POINTS`], and tested on them all.
+fn fitted_points<const D: usize>(
+    points: &[Vector<D>],
+    values: &[f64],
+    idx: &[usize],
+) -> (Vec<Vector<D>>, Vec<f64>) {
+    let stride = idx.len().div_ceil(MAX_FIT_POINTS);
+    idx.iter()
+        .filter(|&&k| (k / 3) % stride == 0)
+        .map(|&k| (points[k], values[k]))
+        .unzip()
+}
+
+/// The least-squares conic of the data points `idx` ([`fitted_points`]), centred at `centre`.
 fn patch_conic<const D: usize>(
     points: &[Vector<D>],
     values: &[f64],
@@ -180,10 +195,7 @@ fn patch_conic<const D: usize>(
     scale: f64,
     degree: usize,
 ) -> Option<CubicRbf<D>> {
-    let stride = idx.len().div_ceil(MAX_FIT_POINTS);
-    let fitted = idx.iter().filter(|&&k| (k / 3) % stride == 0);
-    let pts: Vec<Vector<D>> = fitted.clone().map(|&k| points[k]).collect();
-    let vals: Vec<f64> = fitted.map(|&k| values[k]).collect();
+    let (pts, vals) = fitted_points(points, values, idx);
     CubicRbf::fit_polynomial(&pts, &vals, centre, scale, degree).ok()
 }
 
@@ -274,10 +286,8 @@ impl<const D: usize> Patch<'_, D> {
         }
         let d_own = |k: usize| distance(own, &points[k], values[k], scale);
         let max_d = ap.max_distance.max(NOISE_MAX * rms_sub);
-        let kept = |d: &dyn Fn(usize) -> f64| {
-            rms(self.tested().map(d)) <= (ap.noise_ratio * rms_sub).min(NOISE_REACH * ap.tolerance)
-                && self.tested().all(|k| d(k).abs() <= max_d)
-        };
+        let rms_bound = (ap.noise_ratio * rms_sub).min(NOISE_REACH * ap.tolerance);
+        let kept = |d: &dyn Fn(usize) -> f64| passes(self.tested().map(d), rms_bound, max_d);
         if kept(&|k| d_global[k]) {
             Some(false)
         } else if kept(&d_own) {
@@ -423,13 +433,8 @@ pub(crate) fn fit_adaptive<const D: usize>(
                 if global_ok {
                     return Some((c, None));
                 }
-                // A large patch of a surface in 3D holds thousands of points; its conic is fitted
-                // to every `stride`-th group of three (a normal triple) and tested on them all.
                 let own = if ap.patch_rho.is_finite() {
-                    let stride = idx.len().div_ceil(MAX_FIT_POINTS);
-                    let fitted = idx.iter().filter(|&&k| (k / 3) % stride == 0);
-                    let pts: Vec<Vector<D>> = fitted.clone().map(|&k| points[k]).collect();
-                    let vals: Vec<f64> = fitted.map(|&k| values[k]).collect();
+                    let (pts, vals) = fitted_points(points, values, &idx);
                     CubicRbf::fit_poly(
                         &pts,
                         &vals,
