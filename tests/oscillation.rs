@@ -132,9 +132,21 @@ fn light_smoothing_rbf_follows_modes_3_and_4_at_r_over_dx_20() {
     }
 }
 
-/// Target not met: the default fit (the conic hierarchy) on modes 3 and 4 at R/dx = 10, within
-/// 5%. Its conics smooth the lobes away, so the restoring force is too weak: measured +92% and
-/// +138% (+27% and +17% at R/dx = 20; Morris +6.8% and -2.0% there).
+/// The default fit's Fourier series over the conic gives the lobes of modes 3 and 4 back, which
+/// the conic hierarchy alone smooths away (its half periods at R/dx = 10 +92% and +138%): within
+/// 15% at R/dx = 10, measured +9.5% and +13.6%. The target, 5%, is the ignored test below.
+#[test]
+fn default_rbf_restores_modes_3_and_4_at_r_over_dx_10() {
+    for n in [3, 4] {
+        let err = mode_error("rbf", None, n, 10.0);
+        assert!(err.abs() < 0.15, "mode {n}: half period error {err}");
+    }
+}
+
+/// Target not met: the default fit on modes 3 and 4 at R/dx = 10, within 5%. Measured +9.5% and
+/// +13.6% (+3.3% and -0.9% at R/dx = 20; Morris +6.8% and -2.0% there); the conic hierarchy alone
+/// +92% and +138%. The series' threshold for the lattice's harmonics costs a third of it, the
+/// rest grows with the mode number as the released mode 2's error does at this resolution.
 #[test]
 #[ignore]
 fn default_rbf_follows_modes_3_and_4_at_r_over_dx_10() {

@@ -27,10 +27,12 @@
 //! so the test compares geometry, whatever the slope of the data. Every step is linear in the
 //! number of data points (a patch holds a bounded number of them, and a conic fit is `O(n)`).
 
+use super::color::C_INTERFACE;
 use super::data_points::{on_level, on_level_points, thin_greedy};
 use super::local::PartitionOfUnity;
 use super::noise::{DISCREPANCY_FACTOR, estimate_noise};
 use super::rbf::CubicRbf;
+use super::spectral::SpectralFit;
 use super::{Fit, InterfaceError};
 use crate::Vector;
 use crate::neighbors::CellGrid;
@@ -57,6 +59,11 @@ pub struct AdaptiveParams {
     /// at which the misfit is taken for the data's scatter rather than for the shape (see
     /// [`DEFAULT_NOISE_RATIO`]); infinite to refine on the tolerance alone.
     pub noise_ratio: f64,
+    /// Correct the global conic of a closed 2D interface by a Fourier series of its residual
+    /// ([`SpectralFit`]) where the conic fits the data, and use that series instead of the
+    /// patches where it fits the data as well as small conics do.
+    #[serde(default = "series_default")]
+    pub series: bool,
 }
 
 impl Default for AdaptiveParams {
@@ -69,8 +76,13 @@ impl Default for AdaptiveParams {
             spacing: 0.5,
             patch_rho: f64::INFINITY,
             noise_ratio: DEFAULT_NOISE_RATIO,
+            series: true,
         }
     }
+}
+
+fn series_default() -> bool {
+    true
 }
 
 /// Default [`AdaptiveParams::tolerance`] in `dx`. The `C_sph = C_I` contour of a lattice circle
@@ -298,6 +310,77 @@ impl<const D: usize> Patch<'_, D> {
     }
 }
 
+/// The Fourier-series correction of the global conic of a closed 2D interface
+/// ([`SpectralFit`], [`AdaptiveParams::series`]).
+struct Series<'a, const D: usize> {
+    points: &'a [Vector<D>],
+    values: &'a [f64],
+    tested: &'a [bool],
+    global: &'a CubicRbf<D>,
+    scale: f64,
+    degree: usize,
+}
+
+impl<const D: usize> Series<'_, D> {
+    fn fit(&self, floor: f64) -> Option<SpectralFit<D>> {
+        let on: Vec<Vector<D>> = self.tested().map(|k| self.points[k]).collect();
+        SpectralFit::fit(self.global, &on, C_INTERFACE, self.scale, floor)
+    }
+
+    fn tested(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.points.len()).filter(|&k| self.tested[k])
+    }
+
+    /// Where the global conic fits every patch: the series, with `floor` (units of `dx`) for
+    /// the smallest amplitude of a mode kept (on a disordered set the tolerance, so that the
+    /// long waves of its scatter are not taken for the shape).
+    fn over_the_conic(&self, floor: f64) -> Option<SpectralFit<D>> {
+        self.fit(floor)
+    }
+
+    /// Where the global conic does not fit: the series if it lies within the tolerance of the
+    /// data, no point beyond [`NOISE_MAX`] times its RMS distance (or `max_distance`), and the
+    /// conics of patches of [`MIN_SUB_RADIUS`] fit the data no better than [`SERIES_RATIO`]
+    /// times less (else the shape has detail the series lacks: a corner, a waist).
+    fn instead_of_patches(&self, ap: &AdaptiveParams) -> Option<SpectralFit<D>> {
+        let fit = self.fit(0.0)?;
+        let (points, values, scale) = (self.points, self.values, self.scale);
+        let d: Vec<f64> = self
+            .tested()
+            .map(|k| {
+                let e = fit.eval(&points[k]);
+                (e.value - values[k]) / (e.gradient.norm() * scale)
+            })
+            .collect();
+        let r = rms(d.iter().copied());
+        if !passes(
+            d.into_iter(),
+            ap.tolerance,
+            ap.max_distance.max(NOISE_MAX * r),
+        ) {
+            return None;
+        }
+        let all: Vec<usize> = (0..points.len()).collect();
+        let r_sub = sub_patch_rms(
+            points,
+            values,
+            self.tested,
+            &all,
+            MIN_SUB_RADIUS * scale,
+            ap.spacing,
+            scale,
+            self.degree,
+        );
+        (r <= SERIES_RATIO * r_sub).then_some(fit)
+    }
+}
+
+/// Largest ratio of the RMS distance of the data from the series ([`Series::instead_of_patches`])
+/// to that from conics of patches of [`MIN_SUB_RADIUS`]. On lobed drops (m = 3 to 6), lattice,
+/// jittered and Poisson-disc, it is 0.93-1.34; on rounded squares and rectangles (flat sides,
+/// corners of 8 dx) 1.45-1.91 and on Cassini ovals 8.5-25, where the series misses the shape.
+const SERIES_RATIO: f64 = 1.4;
+
 /// Indices of `candidates` at least `min_dist` apart (greedy, in the given order).
 fn thin<const D: usize>(points: &[Vector<D>], candidates: &[usize], min_dist: f64) -> Vec<usize> {
     let sub: Vec<Vector<D>> = candidates.iter().map(|&k| points[k]).collect();
@@ -376,7 +459,9 @@ pub(crate) fn fit_adaptive<const D: usize>(
         return Err(bad("adaptive.spacing", ap.spacing, "in (0, 1)"));
     }
     let m = points.len();
+    let given_tolerance = ap.tolerance;
     let ap = follow_the_scatter(points, values, scale, ap);
+    let disordered = ap.tolerance > given_tolerance;
     let origin = points.iter().sum::<Vector<D>>() / m.max(1) as f64;
     let global = CubicRbf::fit_polynomial(points, values, origin, scale, degree)?;
     // The distance test uses the points on the interface level when there are such points (the
@@ -476,6 +561,24 @@ pub(crate) fn fit_adaptive<const D: usize>(
             cgrid.for_each_near(points, &points[c], step, |j, _, _| covered[j] = true);
             all_global &= own.is_none();
             patches.push((points[c], r, own.unwrap_or_else(|| global.clone())));
+        }
+    }
+    if ap.series {
+        let series = Series {
+            points,
+            values,
+            tested: &tested,
+            global: &global,
+            scale,
+            degree,
+        };
+        let fit = if all_global || patches.is_empty() {
+            series.over_the_conic(if disordered { ap.tolerance } else { 0.0 })
+        } else {
+            series.instead_of_patches(&ap)
+        };
+        if let Some(f) = fit {
+            return Ok(Fit::Spectral(Box::new(f)));
         }
     }
     if all_global || patches.is_empty() {

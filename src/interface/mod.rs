@@ -20,6 +20,7 @@ pub mod noise;
 pub mod options;
 pub mod rbf;
 pub mod shapes;
+pub mod spectral;
 
 #[cfg(test)]
 mod tests;
@@ -217,6 +218,8 @@ pub enum Fit<const D: usize> {
     Local(PartitionOfUnity<D>),
     /// One fit per interface ([`components`]), each used nearest its own interface points.
     Split(Box<components::SplitFit<D>>),
+    /// The global conic of a closed 2D interface corrected by a Fourier series of its residual.
+    Spectral(Box<spectral::SpectralFit<D>>),
 }
 
 impl<const D: usize> Fit<D> {
@@ -226,6 +229,7 @@ impl<const D: usize> Fit<D> {
             Fit::Global(f) => f.eval(x),
             Fit::Local(f) => f.eval(x),
             Fit::Split(f) => f.eval(x),
+            Fit::Spectral(f) => f.eval(x),
         }
     }
     /// `C_rbf(x)`.
@@ -234,6 +238,7 @@ impl<const D: usize> Fit<D> {
             Fit::Global(f) => f.value(x),
             Fit::Local(f) => f.value(x),
             Fit::Split(f) => f.value(x),
+            Fit::Spectral(f) => f.value(x),
         }
     }
 }

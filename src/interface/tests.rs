@@ -357,12 +357,15 @@ fn linear_cost_solvers_agree_with_global() {
 }
 
 /// Target (a): the three-lobed drop (R/dx 25) within 5% of mean |kappa|. Not reached: the
-/// default gives 17.2% (measured). Local conics cannot do better on lattice data: the
-/// `C_sph = C_I` contour of a lattice drop scatters by about 0.15 dx RMS (0.38 dx at most)
-/// about the curve, and a conic over a patch of radius 16 dx already has a noise floor of about
-/// 0.002 / dx in curvature (7% on a circle of R/dx 40, 4.5% of the lobed drop's mean |kappa|);
-/// smaller patches are noisier (radius 8: 15% on that circle), larger ones cannot follow the
-/// lobes.
+/// default gives 8.4% (measured; the conic hierarchy alone 17.4%). Its Fourier series over the
+/// conic carries the lobes (mode 3, 3 dx) but drops their harmonics (mode 6, 0.07 dx), which
+/// lie below the amplitude of the harmonics the lattice staircase puts in a circle's contour
+/// ([`crate::interface::spectral::LATTICE_HARMONICS`]). Local conics alone cannot do better on
+/// lattice data: the `C_sph = C_I` contour of a lattice drop scatters by about 0.15 dx RMS
+/// (0.38 dx at most) about the curve, and a conic over a patch of radius 16 dx already has a
+/// noise floor of about 0.002 / dx in curvature (7% on a circle of R/dx 40, 4.5% of the lobed
+/// drop's mean |kappa|); smaller patches are noisier (radius 8: 15% on that circle), larger ones
+/// cannot follow the lobes.
 #[test]
 #[ignore]
 fn lobed_drop_within_five_percent() {
@@ -631,6 +634,7 @@ fn adaptive_sweep() {
                                     Fit::Global(_) => 1,
                                     Fit::Local(f) => f.num_patches(),
                                     Fit::Split(f) => f.len(),
+                                    Fit::Spectral(_) => 1,
                                 };
                                 let e = if let Some(c) = pd {
                                     shape_rms(&rc, c)
