@@ -193,15 +193,17 @@ fn with_and_without_series(p: &[meniscus::Vector<2>], curve: &dyn ClosedCurve) -
 }
 
 /// The Fourier series over the conic ([`meniscus::interface::spectral`]) on the test shapes, the
-/// circles of R/dx 10 to 80 and 3% lobes of modes 3 and 4 at R/dx 10 and 20, each on a lattice,
-/// the lattice jittered by a uniform 0.1 dx per axis, and a Poisson-disc filling: no circle or
-/// ellipse more than 0.1% (of its mean `|kappa|`) worse than with the conics alone, and the mean
-/// over the shapes of each filling at most two thirds of theirs. Measured: means 11.45 / 11.22 /
-/// 15.45% without the series, 5.50 / 6.52 / 7.61% with it.
+/// circles of R/dx 10 to 80, 3% lobes of modes 3 and 4 at R/dx 10 and 20 and rounded squares
+/// (superellipses of exponent 2.5, 3 and 3.5), each on a lattice, the lattice jittered by a
+/// uniform 0.1 dx per axis, and a Poisson-disc filling: no circle or ellipse more than 0.1% (of
+/// its mean `|kappa|`) worse than with the conics alone, and the mean over the shapes of each
+/// filling at most two thirds of theirs. Measured: means 11.84 / 11.59 / 15.61% without the
+/// series, 6.11 / 6.97 / 8.00% with it; the superellipse of exponent 3.5 is the one shape the
+/// series makes worse (17.2% against 14.4% on the lattice).
 #[test]
 #[ignore]
 fn the_series_over_the_conic_on_three_fillings() {
-    use meniscus::interface::shapes::{curve_particles, poisson_disc_particles};
+    use meniscus::interface::shapes::{Superellipse, curve_particles, poisson_disc_particles};
     let mut curves: Vec<(String, Box<dyn ClosedCurve>, bool)> = Vec::new();
     for r in [10.0, 20.0, 40.0, 80.0] {
         curves.push((
@@ -222,6 +224,18 @@ fn the_series_over_the_conic_on_three_fillings() {
             lobes: m,
         };
         curves.push((format!("3% mode {m}, R/dx {r}"), Box::new(lobe), false));
+    }
+    for n in [2.5, 3.0, 3.5] {
+        let rounded = Superellipse {
+            a: 20.0,
+            b: 20.0,
+            n,
+        };
+        curves.push((
+            format!("superellipse n {n}, a 20"),
+            Box::new(rounded),
+            false,
+        ));
     }
     for (name, c) in shapes() {
         let conic = name.starts_with("ellipse");

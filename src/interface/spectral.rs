@@ -31,8 +31,10 @@ use crate::Vector;
 use nalgebra::{DMatrix, DVector, Matrix2, SMatrix, Vector2};
 
 /// Shortest wavelength of a mode of the series, in facets of the lattice staircase. The contour
-/// of a lattice circle has its staircase in modes whose wavelength is 0.6-1.8 facets, with
-/// amplitudes of 0.02-0.12 dx (R/dx 10 to 80); above 2 facets they are 0.05 dx or less.
+/// of a lattice circle centred on a lattice point has its staircase in modes whose wavelength is
+/// 0.6-1.8 facets, with amplitudes of 0.02-0.12 dx (R/dx 10 to 80), and above 2 facets 0.05 dx or
+/// less; off the lattice's symmetry the staircase spreads over every mode
+/// ([`LATTICE_HARMONICS`]).
 pub const FACET_WAVELENGTHS: f64 = 1.5;
 
 /// Length (units of `dx`) over which the scatter of the interface points is correlated.
@@ -43,7 +45,7 @@ pub const CORRELATION_LENGTH: f64 = 2.0;
 /// lattice's symmetry hold harmonics of up to about 0.13 dx: at 0.08 dx such circles get up to
 /// 8.5% RMS curvature error, at 0.12 dx 2:1 ellipses up to 3.0% (1.7% as conics), at 0.14 dx
 /// neither is worse than its conic. Modes 3 and 4 of a 3% drop at R/dx 10 (0.3 dx) lose
-/// restoring force to it: half periods +9.5% / +13.6% at 0.14 dx, +6.7% / +10.5% at 0.08 dx.
+/// restoring force to it: half periods +9.5% / +13.6% at 0.14 dx, +4.7% / +8.5% with none.
 pub const LATTICE_HARMONICS: f64 = 0.14;
 
 /// Most modes of the series.
