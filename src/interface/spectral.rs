@@ -127,15 +127,19 @@ impl<const D: usize> SpectralFit<D> {
         self.map * Vector2::new(x[0] - self.centre[0], x[1] - self.centre[1])
     }
 
-    /// `delta(t)` and its first two derivatives.
+    /// `delta(t)` and its first two derivatives. `cos(m t)` and `sin(m t)` by the angle-addition
+    /// recurrence from one `sin_cos`: the series is evaluated at every Newton step of every band
+    /// particle.
     fn delta(&self, t: f64) -> (f64, f64, f64) {
+        let (s1, c1) = t.sin_cos();
+        let (mut s, mut c) = (0.0, 1.0);
         let (mut d, mut d1, mut d2) = (0.0, 0.0, 0.0);
         for (m, &(a, b)) in self.coeffs.iter().enumerate() {
             let mf = m as f64;
-            let (s, c) = (mf * t).sin_cos();
             d += a * c + b * s;
             d1 += mf * (b * c - a * s);
             d2 -= mf * mf * (a * c + b * s);
+            (s, c) = (s * c1 + c * s1, c * c1 - s * s1);
         }
         (d, d1, d2)
     }
