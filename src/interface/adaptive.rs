@@ -31,7 +31,7 @@ use super::color::C_INTERFACE;
 use super::data_points::{on_level, on_level_points, thin_greedy};
 use super::local::PartitionOfUnity;
 use super::noise::{DISCREPANCY_FACTOR, estimate_noise};
-use super::rbf::CubicRbf;
+use super::rbf::{CubicRbf, FieldEval};
 use super::spectral::SpectralFit;
 use super::{Fit, InterfaceError};
 use crate::Vector;
@@ -147,7 +147,12 @@ pub const MAX_FIT_POINTS: usize = 1000;
 pub const REACH: f64 = 3.0;
 
 fn distance<const D: usize>(fit: &CubicRbf<D>, x: &Vector<D>, f: f64, scale: f64) -> f64 {
-    let e = fit.eval(x);
+    distance_of(&fit.eval(x), f, scale)
+}
+
+/// The distance (units of `scale`) of a data point valued `f` from the level set through it of
+/// a field evaluated there as `e`; infinite where the field has no slope.
+fn distance_of<const D: usize>(e: &FieldEval<D>, f: f64, scale: f64) -> f64 {
     let g = e.gradient.norm();
     if g > 0.0 && g.is_finite() {
         (e.value - f) / (g * scale)
@@ -322,6 +327,10 @@ struct Series<'a, const D: usize> {
 }
 
 impl<const D: usize> Series<'_, D> {
+    /// The series of the tested points, with `floor` (units of `dx`) for the smallest amplitude
+    /// of a mode kept. Where the global conic fits every patch it is added as it is (on a
+    /// disordered set with the tolerance for `floor`, so that the long waves of its scatter are
+    /// not taken for the shape).
     fn fit(&self, floor: f64) -> Option<SpectralFit<D>> {
         let on: Vec<Vector<D>> = self.tested().map(|k| self.points[k]).collect();
         SpectralFit::fit(self.global, &on, C_INTERFACE, self.scale, floor)
@@ -329,13 +338,6 @@ impl<const D: usize> Series<'_, D> {
 
     fn tested(&self) -> impl Iterator<Item = usize> + '_ {
         (0..self.points.len()).filter(|&k| self.tested[k])
-    }
-
-    /// Where the global conic fits every patch: the series, with `floor` (units of `dx`) for
-    /// the smallest amplitude of a mode kept (on a disordered set the tolerance, so that the
-    /// long waves of its scatter are not taken for the shape).
-    fn over_the_conic(&self, floor: f64) -> Option<SpectralFit<D>> {
-        self.fit(floor)
     }
 
     /// Where the global conic does not fit: the series if it lies within the tolerance of the
@@ -347,10 +349,7 @@ impl<const D: usize> Series<'_, D> {
         let (points, values, scale) = (self.points, self.values, self.scale);
         let d: Vec<f64> = self
             .tested()
-            .map(|k| {
-                let e = fit.eval(&points[k]);
-                (e.value - values[k]) / (e.gradient.norm() * scale)
-            })
+            .map(|k| distance_of(&fit.eval(&points[k]), values[k], scale))
             .collect();
         let r = rms(d.iter().copied());
         if !passes(
@@ -573,7 +572,7 @@ pub(crate) fn fit_adaptive<const D: usize>(
             degree,
         };
         let fit = if all_global || patches.is_empty() {
-            series.over_the_conic(if disordered { ap.tolerance } else { 0.0 })
+            series.fit(if disordered { ap.tolerance } else { 0.0 })
         } else {
             series.instead_of_patches(&ap)
         };
