@@ -16,7 +16,9 @@ use crate::projection::default_surface_threshold;
 use crate::shifting::ShiftingParams;
 use crate::solver::{Simulation, SolverParams, TimeStepping};
 use crate::sph::ViscousForm;
-use crate::surface_tension::{Chi, MorrisCsf, NoSurfaceTension, RbfCsf, SurfaceTension};
+use crate::surface_tension::{
+    Chi, ForceDirection, MorrisCsf, NoSurfaceTension, RbfCsf, SurfaceTension,
+};
 use crate::viscosity::ViscositySolver;
 use crate::walls::{Slip, Wall, WallShape, Walls};
 use serde::Deserialize;
@@ -571,6 +573,8 @@ pub struct SurfaceTensionSpec {
     pub placement: Option<PlacementSpec>,
     /// Tangential spacing of the normal triples, in units of `dx`.
     pub tangential_spacing: Option<f64>,
+    /// Which way the `rbf` force points: `"fit"` or `"colour"`.
+    pub force_direction: Option<ForceDirection>,
 }
 
 /// `surface_tension.solver`: how the colour field's data points are fitted.
@@ -796,6 +800,8 @@ pub struct Case<const D: usize> {
     pub model: ModelSpec,
     pub reconstruction: ReconstructionParams,
     pub chi: Chi,
+    /// Which way the `rbf` force points.
+    pub force_direction: ForceDirection,
     pub end_time: f64,
     pub time_stepping: TimeStepping,
     pub kernel: KernelKind,
@@ -1236,6 +1242,7 @@ impl CaseFile {
             model: self.surface_tension.model,
             reconstruction,
             chi,
+            force_direction: st.force_direction.unwrap_or_default(),
             end_time,
             time_stepping,
             kernel: n.kernel,
@@ -1312,7 +1319,11 @@ impl<const D: usize> Case<D> {
     pub fn surface_tension_model(&self) -> Box<dyn SurfaceTension<D>> {
         match self.model {
             ModelSpec::None => Box::new(NoSurfaceTension),
-            ModelSpec::Rbf => Box::new(RbfCsf::new(self.sigma, self.reconstruction, self.chi)),
+            ModelSpec::Rbf => {
+                let mut model = RbfCsf::new(self.sigma, self.reconstruction, self.chi);
+                model.direction = self.force_direction;
+                Box::new(model)
+            }
             ModelSpec::Morris => Box::new(MorrisCsf {
                 sigma: self.sigma,
                 kernel: AnyKernel::new(self.kernel, self.h(), D),

@@ -164,9 +164,28 @@ fn chi_from_measure(measure: f64, weights: &[f64], volume: f64) -> f64 {
     }
 }
 
+/// Which way the `rbf` model's force points at a band particle (`surface_tension.force_direction`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ForceDirection {
+    /// Along the fit's normal, `-jump |grad C_sph| n_rbf / rho` (the paper's Section IV-B).
+    #[default]
+    Fit,
+    /// Along the SPH colour gradient, `jump grad C_sph / rho`, the fit giving the curvature only.
+    /// With the symmetric pressure gradient a uniform pressure `P` pushes a particle by
+    /// `2 P grad C_sph / rho` ([`crate::projection::surface_pressure`]), so on a drop of uniform
+    /// curvature this force is that push for `P = jump / 2` whatever the particles' staircase or
+    /// disorder: a balanced force. Along the fit's normal the difference between that normal and
+    /// the colour's direction is left unbalanced, and drives the currents of a drop at rest. The
+    /// price is in the dynamics and at walls, so [`ForceDirection::Fit`] is the default
+    /// (`docs/validation/currents.md` measures both).
+    Colour,
+}
+
 /// The CSF force of both models from the curvature, unit outward normal and weight
 /// `|grad C_sph|` of every particle (zero outside the band): the jump `chi sigma kappa_i` and the
-/// acceleration `-jump_i |grad C_sph,i| n_i / rho`, inward on a convex drop.
+/// acceleration `-jump_i |grad C_sph,i| n_i / rho`, inward on a convex drop, or with the
+/// colour's gradient given `jump_i grad C_sph,i / rho` ([`ForceDirection::Colour`]).
 fn csf<const D: usize>(
     sigma: f64,
     chi: f64,
@@ -174,18 +193,22 @@ fn csf<const D: usize>(
     curvature: Vec<f64>,
     normal: Vec<Vector<D>>,
     weights: &[f64],
+    colour_gradient: Option<&[Vector<D>]>,
 ) -> SurfaceForce<D> {
     let jump: Vec<f64> = curvature
         .iter()
         .zip(weights)
         .map(|(k, &w)| if w > 0.0 { sigma * k * chi } else { 0.0 })
         .collect();
-    let accel = normal
-        .iter()
-        .zip(&jump)
-        .zip(weights)
-        .map(|((n, j), w)| n * (-j * w / rho))
-        .collect();
+    let accel = match colour_gradient {
+        Some(g) => g.iter().zip(&jump).map(|(g, j)| g * (j / rho)).collect(),
+        None => normal
+            .iter()
+            .zip(&jump)
+            .zip(weights)
+            .map(|((n, j), w)| n * (-j * w / rho))
+            .collect(),
+    };
     SurfaceForce {
         accel,
         curvature,
@@ -205,6 +228,8 @@ pub struct RbfCsf {
     pub params: ReconstructionParams,
     /// The `chi` rule.
     pub chi: Chi,
+    /// Which way the force points.
+    pub direction: ForceDirection,
     /// `chi` of the last step.
     pub last_chi: f64,
     /// Interface length (2D) or area (3D) of the last step (0 where not computed).
@@ -220,6 +245,7 @@ impl RbfCsf {
             sigma,
             params,
             chi,
+            direction: ForceDirection::Fit,
             last_chi: f64::NAN,
             last_measure: 0.0,
             last_data_points: 0,
@@ -317,6 +343,7 @@ impl<const D: usize> SurfaceTension<D> for RbfCsf {
             rec.kappa,
             rec.normal,
             &weights,
+            (self.direction == ForceDirection::Colour).then_some(rec.grad_c_sph.as_slice()),
         );
         Ok(())
     }
@@ -395,7 +422,15 @@ impl<const D: usize> SurfaceTension<D> for MorrisCsf {
                 }
             })
             .collect();
-        *out = csf(self.sigma, chi, particles.rho0, kappa, normal, &weights);
+        *out = csf(
+            self.sigma,
+            chi,
+            particles.rho0,
+            kappa,
+            normal,
+            &weights,
+            None,
+        );
         Ok(())
     }
     fn sigma(&self) -> f64 {

@@ -237,3 +237,37 @@ end = 3.0e-4
     );
     assert!(err.abs() < 0.05, "column jump {p} vs {analytic}");
 }
+
+/// Largest particle speed over the last quarter of a 2 ms run of a drop at rest, over the
+/// capillary velocity `sigma / mu` (the `validate currents` measure).
+fn settled_currents(direction: meniscus::surface_tension::ForceDirection) -> f64 {
+    let end = 2.0e-3;
+    let mut case = common::droplet_case("rbf", 6.25e-5, &common::circle(10.0 * 6.25e-5), end);
+    case.force_direction = direction;
+    let (mut sum, mut count) = (0.0, 0usize);
+    run(
+        &case,
+        &quiet(&format!("currents-{direction:?}")),
+        |sim, _| {
+            if sim.time > 0.75 * end {
+                sum += sim.particles.max_speed();
+                count += 1;
+            }
+        },
+    )
+    .unwrap();
+    assert!(count > 100, "{count} steps in the last quarter");
+    sum / count as f64 / (case.sigma / case.viscosity)
+}
+
+/// The force along the colour's gradient is balanced by the surface pressure on a drop of uniform
+/// curvature: its currents at R/dx = 10 are within the 5e-3 `sigma / mu` asked at R/dx = 20, and
+/// a hundredth of those of the force along the fit's normal (measured 3.8e-5 against 1.7e-2).
+#[test]
+fn the_colour_direction_keeps_a_drop_at_rest() {
+    use meniscus::surface_tension::ForceDirection;
+    let colour = settled_currents(ForceDirection::Colour);
+    let fit = settled_currents(ForceDirection::Fit);
+    assert!(colour < 5e-3, "colour {colour:e}");
+    assert!(colour < fit / 100.0, "colour {colour:e} fit {fit:e}");
+}

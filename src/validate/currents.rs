@@ -1,14 +1,23 @@
 //! The spurious-currents study: a static drop should not move, so whatever speed it gains is error
 //! of the discrete surface force, measured against the capillary velocity `sigma / mu`.
 
-use super::{MODELS, Row, StudyOutput, ValidateOptions, drop_case, quiet};
+use super::{Row, StudyOutput, ValidateOptions, drop_case, quiet};
 use crate::plot::{self, Series};
 use crate::run::run;
+use crate::surface_tension::ForceDirection;
 use std::fmt::Write as _;
 
+/// The models of the study: `rbf` with each [`ForceDirection`], and Morris.
+const VARIANTS: [(&str, &str, ForceDirection); 3] = [
+    ("rbf", "rbf", ForceDirection::Fit),
+    ("rbf_colour", "rbf", ForceDirection::Colour),
+    ("morris", "morris", ForceDirection::Fit),
+];
+
 /// Spurious currents: static drops at R/dx = 10, 20 and 40 (10 and 20 with `--quick`), both
-/// models, to `t = 2 ms`; the largest particle speed at the end and its mean over the last quarter
-/// of the run ("settled"), normalised by the capillary velocity `sigma / mu`.
+/// models (`rbf` with the force along the fit's normal and along the colour's gradient), to
+/// `t = 2 ms`; the largest particle speed at the end and its mean over the last quarter of the run
+/// ("settled"), normalised by the capillary velocity `sigma / mu`.
 pub fn currents(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
     let dx = 6.25e-5;
     let ratios: &[f64] = if opts.quick {
@@ -24,13 +33,14 @@ pub fn currents(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         0.05 / 0.3
     );
     let mut series = Vec::new();
-    for model in MODELS {
+    for (label, model, direction) in VARIANTS {
         for &ratio in ratios {
             let shape = format!(
                 "{{ kind = \"circle\", center = [0.0, 0.0], radius = {:e} }}",
                 ratio * dx
             );
-            let case = drop_case(model, &shape, dx, end, 0.3);
+            let mut case = drop_case(model, &shape, dx, end, 0.3);
+            case.force_direction = direction;
             let scale = case.sigma / case.viscosity;
             let mut hist = Vec::new();
             let mut last = (0.0, 0.0);
@@ -48,12 +58,12 @@ pub fn currents(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             let settled = settled / count.max(1) as f64 / scale;
             let _ = writeln!(
                 out.report,
-                "| {model} | {ratio} | {:.3e} | {settled:.3e} | {:.3e} | {} |",
+                "| {label} | {ratio} | {:.3e} | {settled:.3e} | {:.3e} | {} |",
                 last.0, last.1, summary.steps
             );
             out.rows.push(Row {
                 study: "currents".into(),
-                model: model.into(),
+                model: label.into(),
                 case: "static_drop".into(),
                 resolution: ratio,
                 quantity: "max_speed_over_capillary_velocity".into(),
@@ -61,7 +71,7 @@ pub fn currents(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
                 analytic: 0.0,
             });
             series.push(Series {
-                name: format!("{model} R/dx {ratio}"),
+                name: format!("{label} R/dx {ratio}"),
                 points: hist,
                 markers: false,
             });

@@ -32,7 +32,7 @@ pub use currents::currents;
 pub use dam_break::dam_break;
 pub use fit::{PeriodFit, fit_damped_sine, log_log_slope};
 pub use laplace::laplace;
-pub use mode2::mode2_stiffness;
+pub use mode2::{mode2_stiffness, mode2_stiffness_along};
 pub use modes::{ReleasedDrop, released_drop, released_mode, released_run};
 pub use oscillation::{
     MAX_FIT_RESIDUAL, MAX_LINEAR_AMPLITUDE, OSC_DENSITY, OSC_R0, OSC_RADIUS, OSC_SIGMAS,

@@ -4,6 +4,7 @@
 
 use super::modes::mode_moment;
 use super::oscillation::{OSC_DENSITY, OscillationSpec};
+use crate::surface_tension::ForceDirection;
 
 /// Strains the particles into the mode-2 shape, `x (1 + eps)`, `y (1 - eps)` about the origin.
 fn strain_mode2(p: &mut crate::particles::Particles<2>, eps: f64) {
@@ -21,8 +22,19 @@ fn strain_mode2(p: &mut crate::particles::Particles<2>, eps: f64) {
 /// acceleration `v / dt` along `(x, -y)` (weighted by mass and `r^2`, the mode's generalised
 /// force) over that. A ratio of 1.1 makes the period 5% short. `None` when the step fails.
 pub fn mode2_stiffness(model: &str, resolution: f64, eps: f64) -> Option<f64> {
+    mode2_stiffness_along(model, ForceDirection::Fit, resolution, eps)
+}
+
+/// [`mode2_stiffness`] with the `rbf` force along `direction`.
+pub fn mode2_stiffness_along(
+    model: &str,
+    direction: ForceDirection,
+    resolution: f64,
+    eps: f64,
+) -> Option<f64> {
     let (rho, sigma) = (OSC_DENSITY, 0.2);
     let mut spec = OscillationSpec::linear(model, sigma, resolution, 1.0);
+    spec.force_direction = direction;
     spec.u0 = 0.0;
     spec.shifting = false;
     let dx = spec.spacing();

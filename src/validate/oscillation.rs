@@ -13,6 +13,7 @@ use crate::case::{self, Case};
 use crate::plot::{self, Series};
 use crate::run::run;
 use crate::sph::ViscousForm;
+use crate::surface_tension::ForceDirection;
 use crate::viscosity::ViscositySolver;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -65,6 +66,8 @@ pub struct OscillationSpec {
     /// The `rbf` model's fit, `(surface_tension.solver, surface_tension.eta)`; `None` for the
     /// default.
     pub fit: Option<(&'static str, f64)>,
+    /// Which way the `rbf` force points.
+    pub force_direction: ForceDirection,
 }
 
 impl OscillationSpec {
@@ -85,6 +88,7 @@ impl OscillationSpec {
             viscous_form: ViscousForm::Morris,
             viscosity_solver: ViscositySolver::default(),
             fit: None,
+            force_direction: ForceDirection::Fit,
         }
     }
 
@@ -110,6 +114,7 @@ impl OscillationSpec {
             viscous_form: ViscousForm::Morris,
             viscosity_solver: ViscositySolver::default(),
             fit: None,
+            force_direction: ForceDirection::Fit,
         }
     }
 
@@ -182,9 +187,11 @@ vtk = false
                 ViscositySolver::Explicit => "explicit",
             },
         );
-        case::parse(&text)
+        let mut case = case::parse(&text)
             .and_then(|c| c.validate::<2>("oscillating_drop"))
-            .expect("the oscillation cases are valid")
+            .expect("the oscillation cases are valid");
+        case.force_direction = self.force_direction;
+        case
     }
 }
 
