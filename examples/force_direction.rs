@@ -4,13 +4,16 @@
 //! against linear theory; and the mode-2 tilt of each direction at the band particles of a lattice
 //! drop strained to `x (1 + eps)`, `y (1 - eps)`, against that of the strained circle's level set
 //! through each particle (the `sin 2 theta` component of the tangential part, weighted by
-//! `|grad C_sph|`).
+//! `|grad C_sph|`); and the l = 2 half period of the 3D drop at R/dx 8 (sigma = 0.2), against
+//! Lamb's.
 //!
 //! `cargo run --release --example force_direction -- [R/dx]` (default 20)
 
 use meniscus::interface::shapes::lattice_particles;
 use meniscus::surface_tension::ForceDirection;
-use meniscus::validate::{OscillationSpec, mode2_stiffness_along, released_run};
+use meniscus::validate::{
+    OscillationSpec, mode2_stiffness_along, released_run, released_sphere_along,
+};
 use meniscus::{ReconstructionParams, Vector, reconstruct};
 
 /// The mode-2 tilt of the strained circle's normal, the fit's normal and the colour's direction.
@@ -62,6 +65,17 @@ fn main() {
             };
         }
         println!("{row}");
+    }
+    println!("\n| force along | 3D l = 2 half period, R/dx 8 |\n| --- | --- |");
+    for direction in [ForceDirection::Fit, ForceDirection::Colour] {
+        let cell = match released_sphere_along("rbf", direction, 0.2, 8.0, 0.03) {
+            Ok(d) => format!(
+                "{:+.2}%",
+                100.0 * (d.half_period / d.analytic_half_period - 1.0)
+            ),
+            Err(e) => e,
+        };
+        println!("| {direction:?} | {cell} |");
     }
     println!("\n| R/dx | eps | level set's tilt | fit's normal / it | colour's direction / it |");
     println!("| --- | --- | --- | --- | --- |");

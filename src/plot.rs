@@ -39,7 +39,20 @@ pub struct Scene<'a> {
     pub labels: Vec<String>,
 }
 
-const COLORS: [RGBColor; 5] = [BLACK, RED, BLUE, MAGENTA, RGBColor(0, 140, 0)];
+/// Ten distinct colours, so that a study's series (up to three models at three resolutions)
+/// do not repeat one.
+const COLORS: [RGBColor; 10] = [
+    BLACK,
+    RED,
+    BLUE,
+    MAGENTA,
+    RGBColor(0, 140, 0),
+    RGBColor(230, 120, 0),
+    RGBColor(0, 150, 170),
+    RGBColor(140, 80, 20),
+    RGBColor(120, 120, 120),
+    RGBColor(120, 0, 200),
+];
 
 /// Particles, data points, interface curves and arrows, with equal axis scales.
 pub fn scene(path: &Path, title: &str, s: &Scene) -> PlotResult {

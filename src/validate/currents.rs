@@ -1,18 +1,10 @@
 //! The spurious-currents study: a static drop should not move, so whatever speed it gains is error
 //! of the discrete surface force, measured against the capillary velocity `sigma / mu`.
 
-use super::{Row, StudyOutput, ValidateOptions, drop_case, quiet};
+use super::{AT_REST, Row, StudyOutput, ValidateOptions, drop_case, quiet};
 use crate::plot::{self, Series};
 use crate::run::run;
-use crate::surface_tension::ForceDirection;
 use std::fmt::Write as _;
-
-/// The models of the study: `rbf` with each [`ForceDirection`], and Morris.
-const VARIANTS: [(&str, &str, ForceDirection); 3] = [
-    ("rbf", "rbf", ForceDirection::Fit),
-    ("rbf_colour", "rbf", ForceDirection::Colour),
-    ("morris", "morris", ForceDirection::Fit),
-];
 
 /// Spurious currents: static drops at R/dx = 10, 20 and 40 (10 and 20 with `--quick`), both
 /// models (`rbf` with the force along the fit's normal and along the colour's gradient), to
@@ -33,7 +25,7 @@ pub fn currents(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         0.05 / 0.3
     );
     let mut series = Vec::new();
-    for (label, model, direction) in VARIANTS {
+    for (label, model, direction) in AT_REST {
         for &ratio in ratios {
             let shape = format!(
                 "{{ kind = \"circle\", center = [0.0, 0.0], radius = {:e} }}",

@@ -1,7 +1,7 @@
 //! The Laplace study: a static drop's pressure jump is the one number linear theory fixes exactly
 //! (`sigma / R`), so it is the first check that the surface force has the right size.
 
-use super::{MODELS, Row, StudyOutput, ValidateOptions, drop_case, quiet};
+use super::{AT_REST, Row, StudyOutput, ValidateOptions, drop_case, quiet};
 use crate::plot::{self, Series};
 use crate::run::{equivalent_radius, run};
 use std::fmt::Write as _;
@@ -59,19 +59,20 @@ pub fn laplace(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         "## Laplace pressure jump\n\nStatic circular drops, rho = 1000, mu = 0.3, sigma = 0.05, dx = {dx:e} m, run to t = {end:e} s; pressure averaged over t > {:.1e} s.\n\n| model | R/dx | R (m) | simulated (Pa) | sigma/R (Pa) | error | run time (s) |\n| --- | --- | --- | --- | --- | --- | --- |",
         2.0 * end / 3.0
     );
-    for model in MODELS {
+    for (label, model, direction) in AT_REST {
         let mut pts = Vec::new();
         for &ratio in ratios {
             let r = ratio * dx;
             let shape = format!("{{ kind = \"circle\", center = [0.0, 0.0], radius = {r:e} }}");
-            let case = drop_case(model, &shape, dx, end, 0.3);
+            let mut case = drop_case(model, &shape, dx, end, 0.3);
+            case.force_direction = direction;
             let start = Instant::now();
             let jump = static_jump(&case, &opts.out_dir.join("runs"))?;
             out.cost.add_run(&jump.summary);
             let (p, radius) = (jump.pressure, jump.radius);
             let row = Row {
                 study: "laplace".into(),
-                model: model.into(),
+                model: label.into(),
                 case: "static_drop".into(),
                 resolution: ratio,
                 quantity: "pressure_jump".into(),
@@ -80,7 +81,7 @@ pub fn laplace(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             };
             let _ = writeln!(
                 out.report,
-                "| {model} | {ratio} | {radius:.4e} | {p:.3} | {:.3} | {:.1}% | {:.1} |",
+                "| {label} | {ratio} | {radius:.4e} | {p:.3} | {:.3} | {:.1}% | {:.1} |",
                 row.analytic,
                 100.0 * row.rel_error(),
                 start.elapsed().as_secs_f64()
@@ -89,7 +90,7 @@ pub fn laplace(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             out.rows.push(row);
         }
         series.push(Series {
-            name: model.to_string(),
+            name: label.to_string(),
             points: pts,
             markers: true,
         });

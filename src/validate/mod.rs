@@ -41,7 +41,9 @@ pub use oscillation::{
 pub use report::write_summary;
 pub use sessile::{sessile, sessile_3d};
 pub use smoothing::smoothing;
-pub use sphere::{SphereRun, cube_3d, laplace_3d, oscillation_3d, released_sphere};
+pub use sphere::{
+    SphereRun, cube_3d, laplace_3d, oscillation_3d, released_sphere, released_sphere_along,
+};
 pub use square::square;
 pub use theory::{
     damped_period, mode_damped_period, mode_gamma, mode_omega, oscillation_gamma,
@@ -52,6 +54,7 @@ pub use walls::walls;
 
 use crate::case::{self, Case};
 use crate::run::RunOptions;
+use crate::surface_tension::ForceDirection;
 use std::path::{Path, PathBuf};
 
 /// One compared number of `summary.csv`.
@@ -139,6 +142,14 @@ pub struct ValidateOptions {
 }
 
 const MODELS: [&str; 2] = ["rbf", "morris"];
+
+/// The studies of a drop at rest: each model, and `rbf` also with its force along the colour's
+/// gradient, as `(label, model, direction)`.
+const AT_REST: [(&str, &str, ForceDirection); 3] = [
+    ("rbf", "rbf", ForceDirection::Fit),
+    ("rbf_colour", "rbf", ForceDirection::Colour),
+    ("morris", "morris", ForceDirection::Fit),
+];
 
 /// The paper's surface-tension fluid (rho = 1000, sigma = 0.05) with `viscosity` and `model`,
 /// particles `dx` apart filling `shape` (a case file's inline table), run to `end`: the case of

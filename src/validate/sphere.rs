@@ -14,6 +14,7 @@ use crate::case::{self, Case};
 use crate::particles::Particles;
 use crate::plot::{self, Series};
 use crate::run::{equivalent_radius, run};
+use crate::surface_tension::ForceDirection;
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -31,6 +32,8 @@ pub struct SphereRun {
     pub end: f64,
     /// Particle shifting (on for the moving drops, as in the 2D oscillation study).
     pub shifting: bool,
+    /// Which way the `rbf` force points.
+    pub force_direction: ForceDirection,
 }
 
 impl SphereRun {
@@ -47,6 +50,7 @@ impl SphereRun {
             ),
             end: 0.0,
             shifting: false,
+            force_direction: ForceDirection::Fit,
         }
     }
 
@@ -90,9 +94,11 @@ vtk = false
             shifting = self.shifting,
             vmax = self.max_speed(),
         );
-        case::parse(&text)
+        let mut case = case::parse(&text)
             .and_then(|c| c.validate::<3>("sphere"))
-            .expect("the sphere cases are valid")
+            .expect("the sphere cases are valid");
+        case.force_direction = self.force_direction;
+        case
     }
 }
 
@@ -134,9 +140,21 @@ pub fn released_sphere(
     resolution: f64,
     eps: f64,
 ) -> Result<ReleasedDrop, String> {
+    released_sphere_along(model, ForceDirection::Fit, sigma, resolution, eps)
+}
+
+/// [`released_sphere`] with the `rbf` force along `direction`.
+pub fn released_sphere_along(
+    model: &str,
+    direction: ForceDirection,
+    sigma: f64,
+    resolution: f64,
+    eps: f64,
+) -> Result<ReleasedDrop, String> {
     let r = OSC_RADIUS;
     let mut spec = SphereRun::ball(model, sigma, OSC_VISCOSITY, r, r / resolution);
     spec.shifting = true;
+    spec.force_direction = direction;
     let half = 0.5 * sphere_mode_damped_period(2, sigma, OSC_VISCOSITY, OSC_DENSITY, r);
     if !half.is_finite() {
         return Err(format!("l = 2 is overdamped at sigma = {sigma}"));
@@ -149,8 +167,14 @@ pub fn released_sphere(
     run_to_second_crossing(&mut sim, deformation, 2, half, spec.end)
 }
 
-/// The 3D studies' models: each model at `chi = "auto"`, and `rbf` with Eq. 5's `chi` as well.
-const RUNS: [(&str, &str); 3] = [("rbf", "auto"), ("morris", "auto"), ("rbf", "interface")];
+/// The 3D Laplace study's runs, `(label, model, chi, direction)`: each model at `chi = "auto"`,
+/// and `rbf` also with Eq. 5's `chi` and with its force along the colour's gradient.
+const RUNS: [(&str, &str, &str, ForceDirection); 4] = [
+    ("rbf", "rbf", "auto", ForceDirection::Fit),
+    ("morris", "morris", "auto", ForceDirection::Fit),
+    ("rbf", "rbf", "interface", ForceDirection::Fit),
+    ("rbf_colour", "rbf", "auto", ForceDirection::Colour),
+];
 
 /// The Laplace jump of static spheres against `2 sigma / R`, `R` from the drop's volume; the
 /// pressure is the mean within `R/2` of the centroid over the last third of the run.
@@ -169,11 +193,12 @@ pub fn laplace_3d(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         "## Laplace pressure jump of a sphere (3D)\n\nStatic lattice spheres, rho = 1000, mu = {mu}, sigma = {sigma}, dx = {dx:e} m, run to t = {end:e} s; pressure averaged within R/2 of the centroid over t > {:.1e} s; R from the drop's volume. `chi = \"auto\"` is 2 in 3D; `\"interface\"` is Eq. 5's, from the reconstructed surface's area.\n\n| model | chi | R/dx | particles | simulated (Pa) | 2 sigma/R (Pa) | error | steps | run time (s) |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
         2.0 * end / 3.0
     );
-    for (model, chi) in RUNS {
+    for (label, model, chi, direction) in RUNS {
         let mut pts = Vec::new();
         for &ratio in ratios {
             let mut spec = SphereRun::ball(model, sigma, mu, ratio * dx, dx);
             spec.chi = chi.into();
+            spec.force_direction = direction;
             spec.end = end;
             let case = spec.case();
             let start = Instant::now();
@@ -183,7 +208,7 @@ pub fn laplace_3d(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
                 (jump.pressure, jump.radius, jump.particles, jump.summary);
             let row = Row {
                 study: "laplace_3d".into(),
-                model: model.into(),
+                model: label.into(),
                 case: format!("static_sphere_chi_{chi}"),
                 resolution: ratio,
                 quantity: "pressure_jump".into(),
@@ -192,13 +217,13 @@ pub fn laplace_3d(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             };
             let secs = start.elapsed().as_secs_f64();
             eprintln!(
-                "  laplace_3d {model} chi {chi} R/dx {ratio}: {p:.2} Pa vs {:.2} ({}), {secs:.0} s",
+                "  laplace_3d {label} chi {chi} R/dx {ratio}: {p:.2} Pa vs {:.2} ({}), {secs:.0} s",
                 row.analytic,
                 pct(row.rel_error())
             );
             let _ = writeln!(
                 out.report,
-                "| {model} | {chi} | {ratio} | {n} | {p:.2} | {:.2} | {} | {} | {secs:.1} |",
+                "| {label} | {chi} | {ratio} | {n} | {p:.2} | {:.2} | {} | {} | {secs:.1} |",
                 row.analytic,
                 pct(row.rel_error()),
                 summary.steps
@@ -207,7 +232,7 @@ pub fn laplace_3d(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             out.rows.push(row);
         }
         series.push(Series {
-            name: format!("{model}, chi {chi}"),
+            name: format!("{label}, chi {chi}"),
             points: pts,
             markers: true,
         });
@@ -382,6 +407,7 @@ pub fn cube_3d(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
             ),
             end,
             shifting: false,
+            force_direction: ForceDirection::Fit,
         };
         let case = spec.case();
         let (mut samples, mut radius, mut n) = (Vec::new(), 0.0, 0);
