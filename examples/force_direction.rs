@@ -11,6 +11,7 @@
 
 use meniscus::interface::shapes::lattice_particles;
 use meniscus::surface_tension::ForceDirection;
+use meniscus::validate::oscillation::{OSC_DENSITY, OSC_RADIUS, OSC_VISCOSITY};
 use meniscus::validate::{
     OscillationSpec, mode2_stiffness_along, released_run, released_sphere_along,
 };
@@ -45,8 +46,11 @@ fn main() {
         .nth(1)
         .map(|a| a.parse().expect("R/dx is a number"))
         .unwrap_or(20.0);
-    println!("| force along | R/dx | mode-2 stiffness | mode 2 | mode 3 | mode 4 |");
-    println!("| --- | --- | --- | --- | --- | --- |");
+    println!(
+        "| force along | R/dx | mode-2 stiffness | mode 2 | mode 3 | mode 4 | mode-2 amplitude after half a period / at release |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- |");
+    let mut decay = String::new();
     for direction in [ForceDirection::Fit, ForceDirection::Colour] {
         let stiffness = mode2_stiffness_along("rbf", direction, resolution, 0.01);
         let mut row = format!(
@@ -57,14 +61,25 @@ fn main() {
             let mut spec = OscillationSpec::linear("rbf", 0.2, resolution, 1.0);
             spec.force_direction = direction;
             row += &match released_run(spec, n, 0.03) {
-                Ok(rd) => format!(
-                    " {:+.2}% |",
-                    100.0 * (rd.half_period / rd.analytic_half_period - 1.0)
-                ),
+                Ok(rd) => {
+                    if n == 2 {
+                        // Linear theory's decay over the half period, exp(-gamma_2 T / 2).
+                        let gamma = 4.0 * OSC_VISCOSITY / OSC_DENSITY / OSC_RADIUS.powi(2);
+                        decay = format!(
+                            " {:.3} (viscous decay {:.3}) |",
+                            -rd.overshoot / rd.initial,
+                            (-gamma * rd.analytic_half_period).exp()
+                        );
+                    }
+                    format!(
+                        " {:+.2}% |",
+                        100.0 * (rd.half_period / rd.analytic_half_period - 1.0)
+                    )
+                }
                 Err(e) => format!(" {e} |"),
             };
         }
-        println!("{row}");
+        println!("{row}{decay}");
     }
     println!("\n| force along | 3D l = 2 half period, R/dx 8 |\n| --- | --- |");
     for direction in [ForceDirection::Fit, ForceDirection::Colour] {

@@ -171,15 +171,68 @@ pub enum ForceDirection {
     /// Along the fit's normal, `-jump |grad C_sph| n_rbf / rho` (the paper's Section IV-B).
     #[default]
     Fit,
-    /// Along the SPH colour gradient, `jump grad C_sph / rho`, the fit giving the curvature only.
-    /// With the symmetric pressure gradient a uniform pressure `P` pushes a particle by
-    /// `2 P grad C_sph / rho` ([`crate::projection::surface_pressure`]), so on a drop of uniform
-    /// curvature this force is that push for `P = jump / 2` whatever the particles' staircase or
-    /// disorder: a balanced force. Along the fit's normal the difference between that normal and
-    /// the colour's direction is left unbalanced, and drives the currents of a drop at rest. The
-    /// price is in the dynamics and at walls, so [`ForceDirection::Fit`] is the default
+    /// Along the SPH colour gradient, `jump grad C_sph / rho`, the fit giving the curvature only,
+    /// with the part of the surface pressure's gradient along the interface that the cut kernel
+    /// misses added (`tangential_pressure_deficit`). With the symmetric pressure gradient a
+    /// uniform pressure `P` pushes a particle by `2 P grad C_sph / rho`
+    /// ([`crate::projection::surface_pressure`]), so on a drop of uniform curvature this force is
+    /// that push for `P = jump / 2` whatever the particles' staircase: a balanced force. Along the
+    /// fit's normal the difference between that normal and the colour's direction is left
+    /// unbalanced, and drives the currents of a drop at rest. The price is in the damping of a
+    /// moving drop and at walls, so [`ForceDirection::Fit`] is the default
     /// (`docs/validation/currents.md` measures both).
     Colour,
+}
+
+/// What the pressure gradient of the surface pressure `p_s` ([`surface_pressure`]) misses along
+/// the interface at each band particle: `(I - n n^T) (A^-1 - I) G`, with
+/// `G = sum_j V (p_j - p_i) grad W_ij` the difference form of its gradient and
+/// `A = -sum_j V grad W_ij r_ij^T` the kernel's first moment, the identity in the bulk and about
+/// half of it where the free surface cuts the kernel.
+///
+/// Why: along the colour's gradient the force and the push of `p_s` cancel where the jump is
+/// uniform, and what drives a deformed drop is `G`, the difference of `p_s` between neighbours
+/// along the interface. At the surface the kernel is cut, so `G` is about half of `grad p_s`
+/// there, and the mode-2 stiffness of one step was 0.977 (R/dx 20) with the periods 1-5% long.
+/// Adding the missing part, renormalised by `A^-1`, gives 1.067 and periods 2-3% short when
+/// all of it is added; its tangential part alone gives 1.007 (`examples/force_direction.rs`).
+/// It vanishes where `p_s` is uniform, so the balance at rest is kept. A particle whose moment
+/// has a trace below `0.3 D` (a sliver) gets none.
+///
+/// [`surface_pressure`]: crate::projection::surface_pressure
+fn tangential_pressure_deficit<const D: usize>(
+    nl: &NeighborList<D>,
+    jump: &[f64],
+    normal: &[Vector<D>],
+    volume: f64,
+) -> Vec<Vector<D>> {
+    let mut ps = Vec::new();
+    if !crate::projection::surface_pressure(jump, &mut ps) {
+        return vec![Vector::<D>::zeros(); jump.len()];
+    }
+    (0..jump.len())
+        .into_par_iter()
+        .map(|i| {
+            if jump[i] == 0.0 {
+                return Vector::<D>::zeros();
+            }
+            let mut g = Vector::<D>::zeros();
+            let mut a = nalgebra::SMatrix::<f64, D, D>::zeros();
+            for pair in nl.of(i) {
+                let gw = pair.grad_w();
+                g += gw * (ps[pair.j()] - ps[i]);
+                a -= gw * pair.rij().transpose();
+            }
+            let (g, a) = (g * volume, a * volume);
+            match a.try_inverse() {
+                Some(inv) if a.trace() > 0.3 * D as f64 => {
+                    let missing = inv * g - g;
+                    missing - normal[i] * normal[i].dot(&missing)
+                }
+                _ => Vector::<D>::zeros(),
+            }
+        })
+        .collect()
 }
 
 /// The CSF force of both models from the curvature, unit outward normal and weight
@@ -345,6 +398,14 @@ impl<const D: usize> SurfaceTension<D> for RbfCsf {
             &weights,
             (self.direction == ForceDirection::Colour).then_some(rec.grad_c_sph.as_slice()),
         );
+        if self.direction == ForceDirection::Colour && nl.len() == particles.len() {
+            let rho = particles.rho0;
+            let volume = particles.volume();
+            let extra = tangential_pressure_deficit(nl, &out.jump, &out.normal, volume);
+            for (a, e) in out.accel.iter_mut().zip(extra) {
+                *a -= e / rho;
+            }
+        }
         Ok(())
     }
     fn sigma(&self) -> f64 {
@@ -435,5 +496,70 @@ impl<const D: usize> SurfaceTension<D> for MorrisCsf {
     }
     fn sigma(&self) -> f64 {
         self.sigma
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tangential_pressure_deficit;
+    use crate::Vector;
+    use crate::interface::shapes::lattice_particles;
+    use crate::kernel::{AnyKernel, KernelKind};
+    use crate::neighbors::{Domain, NeighborList};
+
+    /// A lattice disc of radius 10 with a band of the outer two rows, its outward normals, and
+    /// its neighbour list with the quintic kernel at `h = dx = 1`.
+    fn disc() -> (Vec<Vector<2>>, Vec<bool>, Vec<Vector<2>>, NeighborList<2>) {
+        let x = lattice_particles(|x: &Vector<2>| x.norm() < 10.0, 11.0, 1.0);
+        let band = x.iter().map(|p| p.norm() > 8.0).collect();
+        let normal = x.iter().map(|p| p.normalize()).collect();
+        let kernel = AnyKernel::new(KernelKind::default(), 1.0, 2);
+        let nl = NeighborList::build(&x, &kernel, &Domain::Free);
+        (x, band, normal, nl)
+    }
+
+    /// A uniform jump gives a uniform surface pressure, whose gradient nothing misses: the balance
+    /// at rest is kept.
+    #[test]
+    fn a_uniform_jump_misses_nothing() {
+        let (x, band, normal, nl) = disc();
+        let jump: Vec<f64> = band.iter().map(|&b| if b { 3.0 } else { 0.0 }).collect();
+        let deficit = tangential_pressure_deficit(&nl, &jump, &normal, 1.0);
+        assert_eq!(deficit.len(), x.len());
+        assert!(deficit.iter().all(|d| d.norm() < 1e-12));
+    }
+
+    /// A jump varying along the interface as `cos 2 theta`: the deficit is along the interface,
+    /// on band particles only, and pushes the same way as the difference form's gradient (it
+    /// adds what the cut kernel misses, rather than turning it).
+    #[test]
+    fn a_varying_jump_adds_along_the_interface() {
+        let (x, band, normal, nl) = disc();
+        let jump: Vec<f64> = x
+            .iter()
+            .zip(&band)
+            .map(|(p, &b)| {
+                if b {
+                    1.0 + 0.5 * (2.0 * p[1].atan2(p[0])).cos()
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let deficit = tangential_pressure_deficit(&nl, &jump, &normal, 1.0);
+        let mut along = 0.0;
+        for i in 0..x.len() {
+            if !band[i] {
+                assert_eq!(deficit[i], Vector::<2>::zeros());
+                continue;
+            }
+            assert!(deficit[i].dot(&normal[i]).abs() < 1e-12);
+            // The surface pressure `jump / 2` rises towards theta = 0 from theta in (0, pi / 2):
+            // its gradient along the interface points clockwise there.
+            let theta = x[i][1].atan2(x[i][0]);
+            let t = Vector::<2>::new(-theta.sin(), theta.cos());
+            along += deficit[i].dot(&t) * (2.0 * theta).sin();
+        }
+        assert!(along < 0.0, "{along}");
     }
 }

@@ -262,7 +262,7 @@ fn settled_currents(direction: meniscus::surface_tension::ForceDirection) -> f64
 
 /// The force along the colour's gradient is balanced by the surface pressure on a drop of uniform
 /// curvature: its currents at R/dx = 10 are within the 5e-3 `sigma / mu` asked at R/dx = 20, and
-/// a hundredth of those of the force along the fit's normal (measured 3.8e-5 against 1.7e-2).
+/// a hundredth of those of the force along the fit's normal (measured 3.9e-5 against 1.7e-2).
 #[test]
 fn the_colour_direction_keeps_a_drop_at_rest() {
     use meniscus::surface_tension::ForceDirection;
