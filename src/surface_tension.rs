@@ -399,11 +399,9 @@ impl<const D: usize> SurfaceTension<D> for RbfCsf {
             (self.direction == ForceDirection::Colour).then_some(rec.grad_c_sph.as_slice()),
         );
         if self.direction == ForceDirection::Colour && nl.len() == particles.len() {
-            let rho = particles.rho0;
-            let volume = particles.volume();
             let extra = tangential_pressure_deficit(nl, &out.jump, &out.normal, volume);
             for (a, e) in out.accel.iter_mut().zip(extra) {
-                *a -= e / rho;
+                *a -= e / particles.rho0;
             }
         }
         Ok(())
