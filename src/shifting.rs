@@ -151,3 +151,114 @@ pub fn shift_vectors<const D: usize>(
         })
         .collect_into_vec(out)
 }
+
+/// The change of a shifted particle's velocity, `dv_i = phi_i (grad v)_i dr_i`: the velocity
+/// field stays put while the particle moves through it (the first-order Taylor expansion of Xu,
+/// Stansby & Laurence 2009), with each component limited (Barth & Jespersen 1989) so that the new
+/// velocity stays within the range of the particle's own and its neighbours' velocities, and
+/// none on free-surface particles.
+///
+/// Why: the expansion is exact for a linear field, and the limit leaves it so (a shift of at most
+/// `max_shift` spacings stays within the neighbours' range), but where the velocity is not smooth
+/// at the scale of a spacing the SPH gradient is not the field's, and the change moves mass into
+/// faster fluid without the momentum to match: it puts energy into the flow. Measured on
+/// `cases/dam_break.toml` run on past the impact, where the run-up jet falls back and plunges
+/// into the spray by the far wall (H / dx = 40 unless said):
+///
+/// - unlimited: the change added 0.7 J/m a step at t = 1.18 s and 450 J/m a step at 1.25 s
+///   while the corrector removed 0.5-14, and the run blew up at t = 1.25 s (at H / dx = 20, at
+///   1.48 s);
+/// - limited: it added 3-260 J/m a step from t = 1.5 s, and the run blew up at 1.67 s;
+/// - limited and none on free-surface particles (flagged where the kernel is cut or the
+///   particles are sparse, where the SPH gradient is least the field's): the runs reach
+///   t = 3 s at H / dx = 20 and 40 (at 80, t = 1.7 s, as far as it was run);
+/// - no change at all: t = 3 s at H / dx = 40, but at 20 the energy jumps by 3.4% and 2.6% at
+///   the plunge, and at 80 the run blows up at t = 1.13 s.
+///
+/// In smooth flows the limit does not act: the Taylor-Green vortex's decay rate
+/// (`cases/taylor_green.toml`) is 0.19% high either way, and the periods of
+/// `validate oscillation --quick` agree within 0.005%.
+pub fn velocity_correction<const D: usize>(
+    nl: &NeighborList<D>,
+    vel: &[Vector<D>],
+    grad_v: &[crate::Matrix<D>],
+    shift: &[Vector<D>],
+    free_surface: &[bool],
+    out: &mut Vec<Vector<D>>,
+) {
+    (0..nl.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut dv = grad_v[i] * shift[i];
+            if free_surface.get(i).copied().unwrap_or(false) || dv == Vector::<D>::zeros() {
+                return Vector::<D>::zeros();
+            }
+            let (mut lo, mut hi) = (vel[i], vel[i]);
+            for p in nl.of(i) {
+                lo = lo.inf(&vel[p.j()]);
+                hi = hi.sup(&vel[p.j()]);
+            }
+            for k in 0..D {
+                let room = if dv[k] > 0.0 {
+                    hi[k] - vel[i][k]
+                } else {
+                    lo[k] - vel[i][k]
+                };
+                if dv[k].abs() > room.abs() {
+                    dv[k] = room;
+                }
+            }
+            dv
+        })
+        .collect_into_vec(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Matrix;
+    use crate::kernel::QuinticSpline;
+    use crate::neighbors::Domain;
+
+    fn lattice(n: usize) -> Vec<Vector<2>> {
+        (0..n * n)
+            .map(|k| Vector::<2>::new((k % n) as f64, (k / n) as f64))
+            .collect()
+    }
+
+    #[test]
+    fn a_linear_field_is_carried_exactly_and_a_kink_is_not_overshot() {
+        let x = lattice(12);
+        let kernel = QuinticSpline::new(1.0, 2);
+        let mut nl = NeighborList::<2>::default();
+        nl.rebuild(&x, &kernel, &Domain::Free);
+        let grad = Matrix::<2>::new(0.3, -0.2, 0.1, 0.5);
+        let linear: Vec<Vector<2>> = x.iter().map(|p| grad * p).collect();
+        let shift = vec![Vector::<2>::new(0.1, -0.05); x.len()];
+        let grads = vec![grad; x.len()];
+        let mut dv = Vec::new();
+        velocity_correction(&nl, &linear, &grads, &shift, &[], &mut dv);
+        // Inside the set (on its edge the shifted point can leave the neighbours' hull).
+        for (d, p) in dv.iter().zip(&x) {
+            if p.x.min(p.y) >= 3.0 && p.x.max(p.y) <= 8.0 {
+                assert!((d - grad * shift[0]).norm() < 1e-12);
+            }
+        }
+        // A particle at the velocity's largest value, with a gradient claiming it rises further:
+        // the change is cut to nothing, not carried above every neighbour.
+        let peak: Vec<Vector<2>> = x
+            .iter()
+            .map(|p| Vector::<2>::new(-((p.x - 6.0).abs() + (p.y - 6.0).abs()), 0.0))
+            .collect();
+        let centre = 6 * 12 + 6;
+        let steep = vec![Matrix::<2>::new(10.0, 0.0, 0.0, 0.0); x.len()];
+        velocity_correction(&nl, &peak, &steep, &shift, &[], &mut dv);
+        assert_eq!(dv[centre], Vector::<2>::zeros());
+        // On a free-surface particle there is no change at all.
+        let mut fs = vec![false; x.len()];
+        fs[40] = true;
+        velocity_correction(&nl, &linear, &grads, &shift, &fs, &mut dv);
+        assert_eq!(dv[40], Vector::<2>::zeros());
+        assert!(dv[41].norm() > 0.0);
+    }
+}

@@ -9,7 +9,7 @@ use crate::projection::{
     CgBuffers, MultigridCache, PoissonMatrix, Preconditioner, SolveInfo, detect_free_surface,
     solve, surface_pressure, surface_pressure_mean,
 };
-use crate::shifting::{ShiftingParams, shift_vectors};
+use crate::shifting::{ShiftingParams, shift_vectors, velocity_correction};
 use crate::sph::{self, GradientForm};
 use crate::surface_tension::{SurfaceForce, SurfaceTension};
 use crate::viscosity::{
@@ -182,6 +182,8 @@ struct StepBuffers<const D: usize> {
     p_unknown: Vec<f64>,
     cg: CgBuffers,
     shift: Vec<Vector<D>>,
+    /// The shift's velocity change (see [`velocity_correction`]).
+    shift_dv: Vec<Vector<D>>,
     grad_v: Vec<crate::Matrix<D>>,
     /// The walls' part of the viscous operator per fluid particle (block and source).
     wall_visc_diag: Vec<crate::Matrix<D>>,
@@ -773,17 +775,26 @@ impl<const D: usize> Simulation<D> {
             &buf.wall_shift_gradient,
             &mut buf.shift,
         );
-        // The velocity field stays put while the particles move through it: v_i += (dr . grad) v_i.
+        // The velocity field stays put while the particles move through it, within limits.
         sph::velocity_gradient(
             &nl,
             &self.particles.vel,
             self.particles.volume(),
             &mut buf.grad_v,
         );
+        velocity_correction(
+            &nl,
+            &self.particles.vel,
+            &buf.grad_v,
+            &buf.shift,
+            &self.particles.free_surface,
+            &mut buf.shift_dv,
+        );
         for i in 0..self.particles.len() {
-            let dr = buf.shift[i];
-            self.particles.vel[i] += buf.grad_v[i] * dr;
-            self.particles.pos[i] = self.domain.wrap_position(self.particles.pos[i] + dr);
+            self.particles.vel[i] += buf.shift_dv[i];
+            self.particles.pos[i] = self
+                .domain
+                .wrap_position(self.particles.pos[i] + buf.shift[i]);
         }
         self.workspace.nl_shift = nl;
         self.workspace.wall_pairs_shift = wp;

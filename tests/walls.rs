@@ -329,6 +329,40 @@ fn the_dam_break_front_follows_the_peer_and_no_particle_enters_a_wall() {
     );
 }
 
+/// The peer's tank at H / dx = 20 (800 particles) run on past the impact to
+/// `t sqrt(g / H)` = 12 (3 s): the run-up jet's climb, fall and plunge, and the sloshing after.
+/// The run reaches its end; its mechanical energy rises above its initial value by at most 1%
+/// (0.52% measured, at t = 0.24 s as the tongue forms) and ends between that of the level fluid
+/// at rest and its start; no particle enters a wall. With the shift's velocity change unlimited
+/// (`shifting::velocity_correction`) this run blew up at t = 1.48 s, its energy 0.78% above
+/// its start at t = 0.24 s.
+#[test]
+fn the_dam_break_runs_on_past_the_impact_without_gaining_energy() {
+    use meniscus::validate::dam_break::{
+        LEVEL_ENERGY_RATIO, PAST_IMPACT_END, energy_run, marrone_case,
+    };
+    let case = marrone_case(20, PAST_IMPACT_END);
+    let dir = std::env::temp_dir().join("meniscus_test_dam_break_past_impact");
+    let r = energy_run(&case, &dir).expect("the dam break runs");
+    let (t_max, largest) =
+        r.energy.iter().copied().fold(
+            (0.0, f64::NEG_INFINITY),
+            |a, e| if e.1 > a.1 { e } else { a },
+        );
+    let (t_end, e_end) = *r.energy.last().unwrap();
+    eprintln!(
+        "reached t = {t_end:.3} s, largest E/E0 {largest:.4} at t = {t_max:.3} s, at the end {e_end:.3}, max speed {:.2} m/s, in walls {}",
+        r.max_speed, r.in_walls
+    );
+    assert!(r.stopped.is_none(), "the run stopped: {:?}", r.stopped);
+    assert!(largest < 1.01, "the energy rose to {largest} of its start");
+    assert!(
+        e_end > LEVEL_ENERGY_RATIO && e_end < 0.95,
+        "energy at the end {e_end}"
+    );
+    assert_eq!(r.in_walls, 0, "particles entered a wall");
+}
+
 /// A drop falling inside a tank, before it reaches the floor: the hydrostatic split is in use
 /// (walls, gravity, a free surface), and with the renormalised gradient of its solved part the
 /// drop falls at `g` (within 0.01% measured; 6% slow without the renormalisation).

@@ -9,6 +9,7 @@ use crate::kernel::Kernel;
 use crate::neighbors::CellGrid;
 use crate::plot::{self, Series};
 use crate::run::{RunError, RunSummary, run};
+use crate::solver::Simulation;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -88,7 +89,7 @@ pub fn dam_case(width: f64, height: f64, length: f64, top: f64, dx: f64, end: f6
             ),
         )
         .replace("max = [3.21, 2.4]", &format!("max = [{length:e}, {top:e}]"))
-        .replace("end = 0.6", &format!("end = {end:e}"))
+        .replace("end = 2.0", &format!("end = {end:e}"))
         .replace("every = 0.02", &format!("every = {end:e}"));
     case::parse(&text)
         .and_then(|c| c.validate::<2>("dam_break"))
@@ -170,6 +171,63 @@ pub fn front_run(case: &Case<2>, runs: &Path) -> Result<FrontRun, RunError> {
         front: fronts,
         in_walls,
         max_speed,
+        summary,
+    })
+}
+
+/// The mechanical energy of the fluid, kinetic plus `-sum m g . x` (per unit depth).
+pub fn mechanical_energy(sim: &Simulation<2>) -> f64 {
+    let m = sim.particles.mass;
+    let g = sim.params.gravity;
+    sim.particles.kinetic_energy() - sim.particles.pos.iter().map(|x| m * g.dot(x)).sum::<f64>()
+}
+
+/// The end of the run past the impact, in `t sqrt(g / H)`: the run-up jet's climb, fall and
+/// plunge, and the sloshing that follows.
+pub const PAST_IMPACT_END: f64 = 12.0;
+
+/// The mechanical energy of Marrone et al.'s column ([`MARRONE_H`] high, `2 H` wide, in a tank
+/// 5.366 H long) once level and at rest, over its initial value: the fluid's height over its
+/// depth then, `2 H / L`.
+pub const LEVEL_ENERGY_RATIO: f64 = 2.0 / 5.366;
+
+/// What a run past the impact gives: the mechanical energy after every step.
+#[derive(Clone, Debug)]
+pub struct EnergyRun {
+    /// `(t, E / E_0)`: the [`mechanical_energy`] over its initial value.
+    pub energy: Vec<(f64, f64)>,
+    /// The most fluid particles inside a wall after one step.
+    pub in_walls: usize,
+    /// The largest speed of the run, m/s.
+    pub max_speed: f64,
+    /// Why the run stopped before its end, if it did.
+    pub stopped: Option<String>,
+    /// The run's summary, when it reached its end.
+    pub summary: Option<RunSummary>,
+}
+
+/// Runs `case`, recording its mechanical energy at the start and after every step; a run that
+/// becomes unstable is recorded with the reason rather than returned as an error.
+pub fn energy_run(case: &Case<2>, runs: &Path) -> Result<EnergyRun, RunError> {
+    let mut energy = Vec::new();
+    let (mut in_walls, mut max_speed, mut e0) = (0, 0.0f64, None);
+    let result = run(case, &quiet(runs), |sim, info| {
+        let e = mechanical_energy(sim);
+        let e0 = *e0.get_or_insert(e);
+        energy.push((sim.time, e / e0));
+        in_walls = in_walls.max(info.in_walls);
+        max_speed = max_speed.max(sim.particles.max_speed());
+    });
+    let (stopped, summary) = match result {
+        Ok(s) => (None, Some(s)),
+        Err(RunError::Sim { error, .. }) => (Some(error.to_string()), None),
+        Err(e) => return Err(e),
+    };
+    Ok(EnergyRun {
+        energy,
+        in_walls,
+        max_speed,
+        stopped,
         summary,
     })
 }
@@ -418,6 +476,90 @@ pub fn dam_break(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
         "t sqrt(g / H)",
         "x / H",
         &peer_series,
+        false,
+        false,
+    )
+    .map_err(std::io::Error::other)?;
+    out.figures.push(fig);
+
+    let _ = writeln!(
+        out.report,
+        "\n### Past the impact\n\nThe peer's tank run on to `t sqrt(g / H)` = {PAST_IMPACT_END} ({:.2} s): the run-up jet climbs the far wall, falls back and plunges, and the fluid sloshes. The mechanical energy (kinetic plus potential above the floor) can only fall; level and at rest it would be {LEVEL_ENERGY_RATIO:.3} of its initial value.\n\n| H / dx | particles | reached the end | largest E / E_0 | E / E_0 at the end | largest speed / sqrt(g H) | particles in a wall |\n| --- | --- | --- | --- | --- | --- | --- |",
+        PAST_IMPACT_END / (G / MARRONE_H).sqrt()
+    );
+    let per_heights: &[usize] = if opts.quick { &[20] } else { &[20, 40] };
+    let scale = (G / MARRONE_H).sqrt();
+    let mut energy_series = Vec::new();
+    for &per in per_heights {
+        let c = marrone_case(per, PAST_IMPACT_END);
+        let r = energy_run(&c, &runs).map_err(std::io::Error::other)?;
+        if let Some(s) = &r.summary {
+            out.cost.add_run(s);
+        }
+        let largest = r
+            .energy
+            .iter()
+            .map(|e| e.1)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let (t_last, e_last) = r.energy.last().copied().unwrap_or((0.0, f64::NAN));
+        let reached = match &r.stopped {
+            None => "yes".to_string(),
+            Some(why) => format!("no: {why}"),
+        };
+        let _ = writeln!(
+            out.report,
+            "| {per} | {} | {reached} | {largest:.4} | {e_last:.3} | {:.2} | {} |",
+            c.particles().len(),
+            r.max_speed / (G * MARRONE_H).sqrt(),
+            r.in_walls,
+        );
+        out.rows.push(row(
+            "past_impact",
+            per as f64,
+            "end_time_scaled",
+            t_last * scale,
+            PAST_IMPACT_END,
+        ));
+        out.rows.push(row(
+            "past_impact",
+            per as f64,
+            "largest_energy_ratio",
+            largest,
+            1.0,
+        ));
+        out.rows.push(row(
+            "past_impact",
+            per as f64,
+            "particles_in_walls",
+            r.in_walls as f64,
+            0.0,
+        ));
+        energy_series.push(Series {
+            name: format!("meniscus, H/dx = {per}"),
+            points: r
+                .energy
+                .iter()
+                .step_by(4)
+                .map(|&(t, e)| (t * scale, e))
+                .collect(),
+            markers: false,
+        });
+    }
+    energy_series.push(Series {
+        name: "level and at rest".into(),
+        points: vec![
+            (0.0, LEVEL_ENERGY_RATIO),
+            (PAST_IMPACT_END, LEVEL_ENERGY_RATIO),
+        ],
+        markers: false,
+    });
+    let fig = opts.out_dir.join("dam_break_energy.png");
+    plot::lines(
+        &fig,
+        "Dam break: mechanical energy past the impact",
+        "t sqrt(g / H)",
+        "E / E_0",
+        &energy_series,
         false,
         false,
     )
