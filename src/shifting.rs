@@ -163,7 +163,9 @@ pub fn shift_vectors<const D: usize>(
 /// at the scale of a spacing the SPH gradient is not the field's, and the change moves mass into
 /// faster fluid without the momentum to match: it puts energy into the flow. Measured on
 /// `cases/dam_break.toml` run on past the impact, where the run-up jet falls back and plunges
-/// into the spray by the far wall (H / dx = 40 unless said):
+/// into the spray by the far wall (H / dx = 40 unless said; with the walls' rows extrapolating
+/// the whole of gravity from every particle, before [`crate::walls::sums::pressure_rows`] left
+/// its tangential part out for a sheet on the wall):
 ///
 /// - unlimited: the change added 0.7 J/m a step at t = 1.18 s and 450 J/m a step at 1.25 s
 ///   while the corrector removed 0.5-14, and the run blew up at t = 1.25 s (at H / dx = 20, at

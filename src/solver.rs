@@ -194,6 +194,8 @@ struct StepBuffers<const D: usize> {
     /// side, the new pressure.
     wall_known: Vec<f64>,
     wall_rhs: Vec<f64>,
+    /// Per fluid particle: nothing inside the fluid holds it up ([`wall_sums::unsupported`]).
+    unsupported: Vec<bool>,
     wall_pressure: Vec<f64>,
     /// The fluid at `r*` followed by the boundary particles, for the multigrid's aggregation.
     all_positions: Vec<Vector<D>>,
@@ -534,6 +536,9 @@ impl<const D: usize> Simulation<D> {
         buf.wall_rhs.clear();
         if let (Some(wp), Some(walls)) = (walls_star, &self.walls) {
             let known: &[f64] = if split { &buf.pressure } else { &[] };
+            if hydrostatic.is_some() {
+                wall_sums::unsupported(&nl_star, &free_surface, &mut buf.unsupported);
+            }
             wall_sums::pressure_rows(
                 wp,
                 walls,
@@ -542,6 +547,7 @@ impl<const D: usize> Simulation<D> {
                 dt,
                 known,
                 known_wall,
+                hydrostatic.map(|_| (buf.unsupported.as_slice(), gravity)),
                 mass,
                 rho,
                 eps2,

@@ -163,6 +163,19 @@ pub fn renormalise_gradient<const D: usize>(
     });
 }
 
+/// Per fluid particle: on the free surface with no neighbour off it, so that no fluid inside
+/// holds it up (a sheet or spray on a wall, see [`pressure_rows`]).
+pub fn unsupported<const D: usize>(
+    nl: &crate::neighbors::NeighborList<D>,
+    free_surface: &[bool],
+    out: &mut Vec<bool>,
+) {
+    (0..nl.len())
+        .into_par_iter()
+        .map(|i| free_surface[i] && nl.of(i).iter().all(|p| free_surface[p.j()]))
+        .collect_into_vec(out)
+}
+
 /// The most a boundary particle's mirrored velocity may exceed the fluid particle's,
 /// `1 + d_w / d_i <= BETA_MAX`, for fluid particles very close to the wall. Morris, Fox & Zhu
 /// (1997) take 1.5; on a lattice that clips the first layer's mirror (`d_w = d_i = dx / 2`,
@@ -260,6 +273,21 @@ pub fn shifting_gradient<const D: usize>(
 /// removes a velocity into the wall in one step while a flow along the wall adds nothing. Where
 /// part of the pressure (`known`, the surface pressure, and `known_wall` on the walls) is taken
 /// out of the solve, `known_f - known_wall` is added to each term.
+///
+/// With the hydrostatic split ([`crate::solver::Simulation::hydrostatic`]) the predictor's
+/// acceleration holds no gravity and the rows extrapolate the solved part only, so that the
+/// wall's whole pressure is the fluid's with `rho g` along the whole separation. From a fluid
+/// particle that nothing holds up (`unsupported`, with the split's gravity: a free-surface
+/// particle without a neighbour inside the fluid, a sheet or spray on the wall) only the normal
+/// part of gravity is extrapolated, `rho (g . n_w) (n_w . (x_w - x_f))`: the tangential part
+/// gave the boundary particles beside it the hydrostatic pressure of a column it is not in, and
+/// they held it up against gravity (on `cases/dam_break.toml` past the impact a particle struck
+/// off the film on the far wall slid up it at 16 m/s for 0.06 s without slowing, and the fluid's
+/// energy rose by 2.5% to a largest speed of 17.6 m/s; with the normal part only, 0.23% and
+/// 9.3 m/s, the impact's spray, `validate dam-break`). The top rows
+/// of a column at rest have neighbours inside the fluid and keep the whole extrapolation; taking
+/// the normal part alone from every free-surface particle let the 2D column of
+/// `tests/walls.rs` blow up at t = 2.0 s.
 #[allow(clippy::too_many_arguments)]
 pub fn pressure_rows<const D: usize>(
     wp: &WallPairs<D>,
@@ -269,6 +297,7 @@ pub fn pressure_rows<const D: usize>(
     dt: f64,
     known: &[f64],
     known_wall: f64,
+    unsupported: Option<(&[bool], Vector<D>)>,
     mass: f64,
     rho: f64,
     eps2: f64,
@@ -290,7 +319,12 @@ pub fn pressure_rows<const D: usize>(
                     let f = p.j();
                     let r = p.rij();
                     let accel = (v_star[f] - v[f]) / dt;
-                    let momentum = rho * (accel.dot(&r) + v[f].dot(&n) / dt * n.dot(&r));
+                    let mut momentum = rho * (accel.dot(&r) + v[f].dot(&n) / dt * n.dot(&r));
+                    if let Some((unsupported, g)) = unsupported
+                        && unsupported[f]
+                    {
+                        momentum -= rho * (g - n * g.dot(&n)).dot(&r);
+                    }
                     k * (momentum + shift)
                 })
                 .sum()
