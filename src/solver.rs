@@ -428,6 +428,18 @@ impl<const D: usize> Simulation<D> {
             buf.visc_rhs.extend((0..n).map(|i| {
                 self.particles.vel[i] + (buf.force.accel[i] + body - buf.grad_p_old[i]) * dt
             }));
+            // The Newtonian form's transposed part stays explicit (at `v^n`): it is two passes
+            // (a gradient, then its divergence), not a pair sum the solve can apply.
+            if self.params.viscous_form == sph::ViscousForm::Newtonian {
+                sph::add_transposed_stress(
+                    &nl,
+                    &self.particles.vel,
+                    self.params.viscosity * dt,
+                    volume,
+                    rho,
+                    &mut buf.visc_rhs,
+                );
+            }
             // The walls' known part of `L v`, `-s_i`, moves to the right-hand side.
             for (b, s) in buf.visc_rhs.iter_mut().zip(&buf.wall_visc_source) {
                 *b -= s * dt;

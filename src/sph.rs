@@ -131,6 +131,15 @@ pub enum ViscousForm {
     /// 0.2 against Lamb's 3.47 (Morris: 1.25 / 2.34), but periods +4.6 / +5.3% long (Morris:
     /// +2.6 / +1.1%), so it is not the default.
     Monaghan,
+    /// Morris's term plus the divergence of the transposed velocity gradient, `(mu / rho) div
+    /// (grad v)^T` ([`add_transposed_stress`]): together the divergence of the Newtonian stress
+    /// `mu (grad v + grad v^T)`. At a free surface the two differ: the Laplacian form alone
+    /// dissipates `mu int |grad v|^2`, half of the Newtonian `2 mu int D : D` in a pure strain
+    /// (a lattice disc in the strain `(x, -y)`: 0.46 / 0.47 / 0.49 of `16 nu / R^2` at R/dx 10 /
+    /// 20 / 40 with Morris's term alone, 0.89 / 0.94 / 0.96 with the transposed part). In the
+    /// bulk of an incompressible flow the added part is `mu grad (div v)`, zero to the
+    /// projection's tolerance.
+    Newtonian,
 }
 
 /// Viscous acceleration `(mu/rho_i) lap v_i` in `form`. Morris et al. (1997):
@@ -148,10 +157,13 @@ pub fn viscous_acceleration<const D: usize>(
     out: &mut Vec<Vector<D>>,
 ) {
     match form {
-        ViscousForm::Morris => {
+        ViscousForm::Morris | ViscousForm::Newtonian => {
             pair_sums(nl, v, 8.0 * mu * mass / (4.0 * rho * rho), out, |vij, p| {
                 vij * (p.rij_dot_grad_w() / (p.r2() + eps2))
-            })
+            });
+            if form == ViscousForm::Newtonian {
+                add_transposed_stress(nl, v, mu, mass / rho, rho, out);
+            }
         }
         ViscousForm::Monaghan => {
             let c = 2.0 * (D as f64 + 2.0) * mu * mass / (rho * rho);
@@ -160,6 +172,74 @@ pub fn viscous_acceleration<const D: usize>(
             })
         }
     }
+}
+
+/// Where the kernel's first moment `M_i` (the identity in the bulk, about 0.5 along the normal
+/// of a free surface) has an inverse of Frobenius norm above `1 / MOMENT_FLOOR` (an eigenvalue
+/// below it, or near it), [`corrected_velocity_gradient`] leaves the gradient uncorrected: a
+/// particle with too few neighbours to span the space.
+pub const MOMENT_FLOOR: f64 = 0.25;
+
+/// The velocity gradient corrected by the kernel's first moment, `G~_i = G_i M_i^-1` with
+/// `M_i = sum_j V (x_j - x_i) (x) grad W_ij` and `G_i` of [`velocity_gradient`] (exact for a
+/// linear field at every particle with a full-rank `M_i`, free-surface ones included), and the
+/// correction `K_i = M_i^-T` (the identity where `M_i` is nearly singular, [`MOMENT_FLOOR`]).
+pub fn corrected_velocity_gradient<const D: usize>(
+    nl: &NeighborList<D>,
+    v: &[Vector<D>],
+    volume: f64,
+) -> Vec<(crate::Matrix<D>, crate::Matrix<D>)> {
+    (0..nl.len())
+        .into_par_iter()
+        .map(|i| {
+            let (mut g, mut m) = (crate::Matrix::<D>::zeros(), crate::Matrix::<D>::zeros());
+            for p in nl.of(i) {
+                let gw = p.grad_w().transpose();
+                g += (v[p.j()] - v[i]) * gw;
+                m -= p.rij() * gw;
+            }
+            let (g, m) = (g * volume, m * volume);
+            // `M` is symmetric positive semi-definite; the Frobenius norm of its inverse bounds
+            // the inverse of its smallest eigenvalue.
+            match m
+                .try_inverse()
+                .filter(|inv| inv.norm() <= 1.0 / MOMENT_FLOOR)
+            {
+                Some(inv) => (g * inv, inv.transpose()),
+                None => (g, crate::Matrix::<D>::identity()),
+            }
+        })
+        .collect()
+}
+
+/// Adds `(mu / rho) div (grad v)^T` to `out`: the stress `S_i = mu G~_i^T K_i` of the corrected
+/// gradient ([`corrected_velocity_gradient`]) in the symmetric divergence of the pressure
+/// gradient, `(V / rho) sum_j (S_i + S_j) grad W_ij`. That divergence is the adjoint of the
+/// difference gradient, so the term's power is exactly `-mu sum_i V tr(G~_i G~_i)`: for a linear
+/// field `mu int tr(grad v grad v)` to quadrature, at a free surface too (no stress beyond it, as
+/// no pressure is in the corrector), and on disordered particles, where the uncorrected gradient's
+/// `tr(G G)` of a vortex does not integrate to zero (Taylor–Green with shifting: 2.7% less
+/// dissipation than Morris's form alone).
+pub fn add_transposed_stress<const D: usize>(
+    nl: &NeighborList<D>,
+    v: &[Vector<D>],
+    mu: f64,
+    volume: f64,
+    rho: f64,
+    out: &mut [Vector<D>],
+) {
+    let stress: Vec<crate::Matrix<D>> = corrected_velocity_gradient(nl, v, volume)
+        .into_par_iter()
+        .map(|(g, k)| g.transpose() * k * mu)
+        .collect();
+    let c = volume / rho;
+    out.par_iter_mut().enumerate().for_each(|(i, o)| {
+        let mut a = Vector::<D>::zeros();
+        for p in nl.of(i) {
+            a += (stress[i] + stress[p.j()]) * p.grad_w();
+        }
+        *o += a * c;
+    });
 }
 
 /// `out_i = c sum_j term(v_i - v_j, pair_ij)`, in parallel over particles.
@@ -238,6 +318,56 @@ mod tests {
     use crate::kernel::QuinticSpline;
     use crate::neighbors::Domain;
 
+    /// The transposed stress is the adjoint pair of the difference gradient: its power on any
+    /// velocity field is `-mu sum_i V tr(G_i G_i)`, here on a lattice disc (a free surface all
+    /// round) with a random field.
+    #[test]
+    fn the_transposed_stress_dissipates_exactly_its_quadratic_form() {
+        let dx = 0.1;
+        let mut seed = 7u64;
+        let mut rand = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        // A disc of jittered lattice particles, so that the moments differ from particle to
+        // particle.
+        let x: Vec<Vector<2>> =
+            crate::interface::shapes::lattice_particles(|p: &Vector<2>| p.norm() < 1.0, 1.2, dx)
+                .into_iter()
+                .map(|p| p + Vector::<2>::new(rand(), rand()) * (0.2 * dx))
+                .collect();
+        let k = QuinticSpline::new(dx, 2);
+        let nl = NeighborList::build(&x, &k, &Domain::Free);
+        let v: Vec<Vector<2>> = x.iter().map(|_| Vector::<2>::new(rand(), rand())).collect();
+        let (vol, mu, rho) = (dx * dx, 0.3, 2.0);
+        let mut a = vec![Vector::<2>::zeros(); x.len()];
+        add_transposed_stress(&nl, &v, mu, vol, rho, &mut a);
+        let power: f64 = v.iter().zip(&a).map(|(v, a)| rho * vol * v.dot(a)).sum();
+        let form: f64 = corrected_velocity_gradient(&nl, &v, vol)
+            .iter()
+            .map(|(g, _)| -mu * vol * (g * g).trace())
+            .sum();
+        assert!(
+            (power - form).abs() < 1e-10 * form.abs(),
+            "{power} against {form}"
+        );
+        // The corrected gradient of a linear field is exact at every particle with a full moment
+        // (to the pairs' single precision).
+        let b = crate::Matrix::<2>::new(0.3, -1.1, 0.7, 0.2);
+        let lin: Vec<Vector<2>> = x.iter().map(|p| b * p).collect();
+        let exact = corrected_velocity_gradient(&nl, &lin, vol)
+            .iter()
+            .filter(|(g, _)| (g - b).norm() < 1e-5)
+            .count();
+        assert!(
+            exact as f64 > 0.95 * x.len() as f64,
+            "{exact} of {}",
+            x.len()
+        );
+    }
+
     fn periodic_lattice(n: usize) -> (Vec<Vector<2>>, Domain<2>, f64) {
         let dx = 1.0 / n as f64;
         let x = (0..n * n)
@@ -309,7 +439,8 @@ mod tests {
     /// a Newtonian fluid with a free surface dissipates `2 mu int e : e = 4 mu pi`, Morris's form
     /// `mu int |grad v|^2 = 2 mu pi`, half of it. Measured at h = 1.5 dx: 0.477 and 0.987 of the
     /// Newtonian rate; at h = dx, 0.483 and 1.130 (the lattice anisotropy of the Monaghan form,
-    /// see [`ViscousForm::Monaghan`]); at h = 2 dx, 0.471 and 0.952.
+    /// see [`ViscousForm::Monaghan`]); at h = 2 dx, 0.471 and 0.952. The Newtonian form (Morris's
+    /// plus the transposed part) at h = 1.5 dx: 0.977.
     #[test]
     fn monaghan_form_dissipates_a_free_strain_at_the_newtonian_rate() {
         let dx = 1.0 / 30.0;
@@ -325,18 +456,23 @@ mod tests {
         let area = x.len() as f64 * mass;
         let newtonian = 4.0 * mu * area;
         let mut ratios = Vec::new();
-        for form in [ViscousForm::Morris, ViscousForm::Monaghan] {
+        for form in [
+            ViscousForm::Morris,
+            ViscousForm::Monaghan,
+            ViscousForm::Newtonian,
+        ] {
             let mut a = Vec::new();
             viscous_acceleration(&nl, &v, form, mu, mass, 1.0, 0.01 * dx * dx, &mut a);
             let p: f64 = -a.iter().zip(&v).map(|(a, v)| mass * a.dot(v)).sum::<f64>();
             ratios.push(p / newtonian);
         }
         eprintln!(
-            "dissipation / (2 mu int e:e): Morris {:.4}, Monaghan {:.4}",
-            ratios[0], ratios[1]
+            "dissipation / (2 mu int e:e): Morris {:.4}, Monaghan {:.4}, Newtonian {:.4}",
+            ratios[0], ratios[1], ratios[2]
         );
         assert!((ratios[0] - 0.5).abs() < 0.04, "Morris {}", ratios[0]);
         assert!((ratios[1] - 1.0).abs() < 0.03, "Monaghan {}", ratios[1]);
+        assert!((ratios[2] - 1.0).abs() < 0.05, "Newtonian {}", ratios[2]);
     }
 
     #[test]

@@ -90,7 +90,7 @@ impl ViscousOperator {
     /// regularisation `eps2 = zeta^2 h^2`, in `dim` dimensions.
     pub fn new(form: ViscousForm, mu: f64, mass: f64, rho: f64, eps2: f64, dim: usize) -> Self {
         let c = match form {
-            ViscousForm::Morris => 8.0 * mu * mass / (4.0 * rho * rho),
+            ViscousForm::Morris | ViscousForm::Newtonian => 8.0 * mu * mass / (4.0 * rho * rho),
             ViscousForm::Monaghan => 2.0 * (dim as f64 + 2.0) * mu * mass / (rho * rho),
         };
         Self { form, c, eps2 }
@@ -100,7 +100,9 @@ impl ViscousOperator {
     #[inline]
     fn term<const D: usize>(&self, p: &Pair<D>, d: Vector<D>) -> Vector<D> {
         match self.form {
-            ViscousForm::Morris => d * (self.c * p.rij_dot_grad_w() / (p.r2() + self.eps2)),
+            ViscousForm::Morris | ViscousForm::Newtonian => {
+                d * (self.c * p.rij_dot_grad_w() / (p.r2() + self.eps2))
+            }
             ViscousForm::Monaghan => {
                 let rij = p.rij();
                 let r2 = rij.norm_squared();
@@ -113,7 +115,7 @@ impl ViscousOperator {
     #[inline]
     pub(crate) fn block<const D: usize>(&self, p: &Pair<D>) -> Matrix<D> {
         match self.form {
-            ViscousForm::Morris => {
+            ViscousForm::Morris | ViscousForm::Newtonian => {
                 Matrix::<D>::identity() * (self.c * p.rij_dot_grad_w() / (p.r2() + self.eps2))
             }
             ViscousForm::Monaghan => {

@@ -181,6 +181,7 @@ vtk = false
             form = match self.viscous_form {
                 ViscousForm::Morris => "morris",
                 ViscousForm::Monaghan => "monaghan",
+                ViscousForm::Newtonian => "newtonian",
             },
             solver = match self.viscosity_solver {
                 ViscositySolver::Implicit => "implicit",
