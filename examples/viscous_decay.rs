@@ -3,7 +3,9 @@
 //! `exp(-gamma_n T / 2)`, `gamma_n = 2 n (n - 1) nu / R^2`, for one discrete viscous term
 //! (`numerics.viscous_form`, default `morris`) and force direction (default the fit's normal).
 //!
-//! `cargo run --release --example viscous_decay -- R_OVER_DX [morris|monaghan|newtonian] [colour]`
+//! `cargo run --release --example viscous_decay -- R_OVER_DX [morris|monaghan|newtonian] [colour] [no-shifting] [capillary=C]`
+//!
+//! (`capillary=C` sets the step's capillary coefficient, `time.capillary`, default 0.25.)
 
 use meniscus::sph::ViscousForm;
 use meniscus::surface_tension::ForceDirection;
@@ -14,6 +16,10 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let resolution: f64 = args.get(1).map_or(10.0, |a| a.parse().expect("R/dx"));
     let colour = args.iter().any(|a| a == "colour");
+    let capillary: Option<f64> = args
+        .iter()
+        .find_map(|a| a.strip_prefix("capillary="))
+        .map(|c| c.parse().expect("capillary=C takes a number"));
     let form = if args.iter().any(|a| a == "monaghan") {
         ViscousForm::Monaghan
     } else if args.iter().any(|a| a == "newtonian") {
@@ -27,6 +33,10 @@ fn main() {
             spec.force_direction = ForceDirection::Colour;
         }
         spec.viscous_form = form;
+        if args.iter().any(|a| a == "no-shifting") {
+            spec.shifting = false;
+        }
+        spec.capillary = capillary;
         let nu = OSC_VISCOSITY / OSC_DENSITY;
         let gamma = 2.0 * (n * (n - 1)) as f64 * nu / OSC_RADIUS.powi(2);
         match released_run(spec, n, 0.03) {

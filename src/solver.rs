@@ -548,9 +548,15 @@ impl<const D: usize> Simulation<D> {
         buf.wall_rhs.clear();
         if let (Some(wp), Some(walls)) = (walls_star, &self.walls) {
             let known: &[f64] = if split { &buf.pressure } else { &[] };
-            if hydrostatic.is_some() {
-                wall_sums::unsupported(&nl_star, &free_surface, &mut buf.unsupported);
-            }
+            // With the hydrostatic split, the particles whose walls take only the normal part of
+            // gravity.
+            let unsupported = match hydrostatic {
+                Some(_) => {
+                    wall_sums::unsupported(&nl_star, &free_surface, &mut buf.unsupported);
+                    Some((buf.unsupported.as_slice(), gravity))
+                }
+                None => None,
+            };
             wall_sums::pressure_rows(
                 wp,
                 walls,
@@ -559,7 +565,7 @@ impl<const D: usize> Simulation<D> {
                 dt,
                 known,
                 known_wall,
-                hydrostatic.map(|_| (buf.unsupported.as_slice(), gravity)),
+                unsupported,
                 mass,
                 rho,
                 eps2,

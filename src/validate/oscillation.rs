@@ -57,6 +57,8 @@ pub struct OscillationSpec {
     pub end: f64,
     /// A fixed step (else the solver's limits).
     pub fixed_dt: Option<f64>,
+    /// The capillary coefficient of the step's limit (`time.capillary`; `None` for the default).
+    pub capillary: Option<f64>,
     /// Particle shifting (see [`oscillation`]).
     pub shifting: bool,
     /// The discrete viscous term.
@@ -84,6 +86,7 @@ impl OscillationSpec {
             resolution,
             end: periods * damped_period(sigma, OSC_VISCOSITY, OSC_DENSITY, OSC_RADIUS),
             fixed_dt: None,
+            capillary: None,
             shifting: true,
             viscous_form: ViscousForm::Morris,
             viscosity_solver: ViscositySolver::default(),
@@ -110,6 +113,7 @@ impl OscillationSpec {
             resolution,
             end: 2.0 * (OSC_DENSITY * OSC_RADIUS.powi(3) / sigma).sqrt(),
             fixed_dt: Some(c * t_cap),
+            capillary: None,
             shifting: true,
             viscous_form: ViscousForm::Morris,
             viscosity_solver: ViscositySolver::default(),
@@ -132,9 +136,10 @@ impl OscillationSpec {
     /// The case.
     pub fn case(&self) -> Case<2> {
         let dx = self.spacing();
-        let fixed = match self.fixed_dt {
-            Some(dt) => format!("fixed_dt = {dt:e}\n"),
-            None => String::new(),
+        let fixed = match (self.fixed_dt, self.capillary) {
+            (Some(dt), _) => format!("fixed_dt = {dt:e}\n"),
+            (None, Some(c)) => format!("capillary = {c:e}\n"),
+            (None, None) => String::new(),
         };
         let text = format!(
             r#"
