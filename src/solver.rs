@@ -164,6 +164,8 @@ struct StepBuffers<const D: usize> {
     /// The surface-tension force; after the step it holds the particles' previous fields.
     force: SurfaceForce<D>,
     visc: Vec<Vector<D>>,
+    /// The Newtonian form's transposed part of `visc` (empty for the other forms).
+    visc_transposed: Vec<Vector<D>>,
     /// The implicit viscous solve's right-hand side `v^n + dt (a_st + g)`.
     visc_rhs: Vec<Vector<D>>,
     visc_cg: ViscousBuffers<D>,
@@ -363,16 +365,38 @@ impl<const D: usize> Simulation<D> {
                 &mut buf.wall_visc_source,
             );
         }
+        // The Newtonian form is Morris's pair sum plus the transposed part, kept apart for the
+        // implicit predictor, whose solve takes the pair sum only.
+        let newtonian = self.params.viscous_form == sph::ViscousForm::Newtonian;
         sph::viscous_acceleration(
             &nl,
             &self.particles.vel,
-            self.params.viscous_form,
+            if newtonian {
+                sph::ViscousForm::Morris
+            } else {
+                self.params.viscous_form
+            },
             self.params.viscosity,
             mass,
             rho,
             eps2,
             &mut buf.visc,
         );
+        buf.visc_transposed.clear();
+        if newtonian {
+            buf.visc_transposed.resize(n, Vector::<D>::zeros());
+            sph::add_transposed_stress(
+                &nl,
+                &self.particles.vel,
+                self.params.viscosity,
+                volume,
+                rho,
+                &mut buf.visc_transposed,
+            );
+            for (a, t) in buf.visc.iter_mut().zip(&buf.visc_transposed) {
+                *a += t;
+            }
+        }
         if !implicit && !buf.wall_visc_diag.is_empty() {
             wall_sums::add_viscous(
                 &self.particles.vel,
@@ -430,15 +454,8 @@ impl<const D: usize> Simulation<D> {
             }));
             // The Newtonian form's transposed part stays explicit (at `v^n`): it is two passes
             // (a gradient, then its divergence), not a pair sum the solve can apply.
-            if self.params.viscous_form == sph::ViscousForm::Newtonian {
-                sph::add_transposed_stress(
-                    &nl,
-                    &self.particles.vel,
-                    self.params.viscosity * dt,
-                    volume,
-                    rho,
-                    &mut buf.visc_rhs,
-                );
+            for (b, t) in buf.visc_rhs.iter_mut().zip(&buf.visc_transposed) {
+                *b += t * dt;
             }
             // The walls' known part of `L v`, `-s_i`, moves to the right-hand side.
             for (b, s) in buf.visc_rhs.iter_mut().zip(&buf.wall_visc_source) {

@@ -135,8 +135,9 @@ pub enum ViscousForm {
     /// (grad v)^T` ([`add_transposed_stress`]): together the divergence of the Newtonian stress
     /// `mu (grad v + grad v^T)`. At a free surface the two differ: the Laplacian form alone
     /// dissipates `mu int |grad v|^2`, half of the Newtonian `2 mu int D : D` in a pure strain
-    /// (a lattice disc in the strain `(x, -y)`: 0.46 / 0.47 / 0.49 of `16 nu / R^2` at R/dx 10 /
-    /// 20 / 40 with Morris's term alone, 0.89 / 0.94 / 0.96 with the transposed part). In the
+    /// (a lattice disc in the strain `(x, -y)`: 0.456 / 0.472 / 0.481 of `16 nu / R^2` at R/dx 10
+    /// / 20 / 40 with Morris's term alone, 0.946 / 0.948 / 0.952 with the transposed part,
+    /// `tests/newtonian.rs`). In the
     /// bulk of an incompressible flow the added part is `mu grad (div v)`, zero to the
     /// projection's tolerance.
     Newtonian,
@@ -191,25 +192,33 @@ pub fn corrected_velocity_gradient<const D: usize>(
 ) -> Vec<(crate::Matrix<D>, crate::Matrix<D>)> {
     (0..nl.len())
         .into_par_iter()
-        .map(|i| {
-            let (mut g, mut m) = (crate::Matrix::<D>::zeros(), crate::Matrix::<D>::zeros());
-            for p in nl.of(i) {
-                let gw = p.grad_w().transpose();
-                g += (v[p.j()] - v[i]) * gw;
-                m -= p.rij() * gw;
-            }
-            let (g, m) = (g * volume, m * volume);
-            // `M` is symmetric positive semi-definite; the Frobenius norm of its inverse bounds
-            // the inverse of its smallest eigenvalue.
-            match m
-                .try_inverse()
-                .filter(|inv| inv.norm() <= 1.0 / MOMENT_FLOOR)
-            {
-                Some(inv) => (g * inv, inv.transpose()),
-                None => (g, crate::Matrix::<D>::identity()),
-            }
-        })
+        .map(|i| corrected_gradient_at(nl, v, volume, i))
         .collect()
+}
+
+/// Particle `i`'s `(G~_i, K_i)` of [`corrected_velocity_gradient`].
+fn corrected_gradient_at<const D: usize>(
+    nl: &NeighborList<D>,
+    v: &[Vector<D>],
+    volume: f64,
+    i: usize,
+) -> (crate::Matrix<D>, crate::Matrix<D>) {
+    let (mut g, mut m) = (crate::Matrix::<D>::zeros(), crate::Matrix::<D>::zeros());
+    for p in nl.of(i) {
+        let gw = p.grad_w().transpose();
+        g += (v[p.j()] - v[i]) * gw;
+        m -= p.rij() * gw;
+    }
+    let (g, m) = (g * volume, m * volume);
+    // `M` is symmetric positive semi-definite; the Frobenius norm of its inverse bounds the
+    // inverse of its smallest eigenvalue.
+    match m
+        .try_inverse()
+        .filter(|inv| inv.norm() <= 1.0 / MOMENT_FLOOR)
+    {
+        Some(inv) => (g * inv, inv.transpose()),
+        None => (g, crate::Matrix::<D>::identity()),
+    }
 }
 
 /// Adds `(mu / rho) div (grad v)^T` to `out`: the stress `S_i = mu G~_i^T K_i` of the corrected
@@ -228,9 +237,12 @@ pub fn add_transposed_stress<const D: usize>(
     rho: f64,
     out: &mut [Vector<D>],
 ) {
-    let stress: Vec<crate::Matrix<D>> = corrected_velocity_gradient(nl, v, volume)
+    let stress: Vec<crate::Matrix<D>> = (0..nl.len())
         .into_par_iter()
-        .map(|(g, k)| g.transpose() * k * mu)
+        .map(|i| {
+            let (g, k) = corrected_gradient_at(nl, v, volume, i);
+            g.transpose() * k * mu
+        })
         .collect();
     let c = volume / rho;
     out.par_iter_mut().enumerate().for_each(|(i, o)| {

@@ -107,7 +107,10 @@ fn without_a_free_surface_the_forms_agree() {
             ln_ke.push(sim.particles.kinetic_energy().ln());
         })
         .unwrap();
-        assert!((sim_end(&t) - 0.1).abs() < 1e-9, "the run reaches t = 0.1");
+        assert!(
+            t.last().is_some_and(|&end| (end - 0.1).abs() < 1e-9),
+            "the run reaches t = 0.1"
+        );
         -slope(&t, &ln_ke)
     };
     let (morris, newtonian) = (rate("morris"), rate("newtonian"));
@@ -126,8 +129,4 @@ fn without_a_free_surface_the_forms_agree() {
         (newtonian / expected - 1.0).abs() < 0.03,
         "{newtonian} against {expected}"
     );
-}
-
-fn sim_end(t: &[f64]) -> f64 {
-    t.last().copied().unwrap_or(0.0)
 }

@@ -57,7 +57,8 @@ pub struct OscillationSpec {
     pub end: f64,
     /// A fixed step (else the solver's limits).
     pub fixed_dt: Option<f64>,
-    /// The capillary coefficient of the step's limit (`time.capillary`; `None` for the default).
+    /// The capillary coefficient of the step's limit (`time.capillary`; `None` for the default;
+    /// no effect with `fixed_dt`).
     pub capillary: Option<f64>,
     /// Particle shifting (see [`oscillation`]).
     pub shifting: bool,
