@@ -3,9 +3,11 @@
 //! `exp(-gamma_n T / 2)`, `gamma_n = 2 n (n - 1) nu / R^2`, for one discrete viscous term
 //! (`numerics.viscous_form`, default `morris`) and force direction (default the fit's normal).
 //!
-//! `cargo run --release --example viscous_decay -- R_OVER_DX [morris|monaghan|newtonian] [colour] [no-shifting] [capillary=C]`
+//! `cargo run --release --example viscous_decay -- R_OVER_DX [morris|monaghan|newtonian] [colour] [no-shifting] [capillary=C] [force=F]`
 //!
-//! (`capillary=C` sets the step's capillary coefficient, `time.capillary`, default 0.25.)
+//! (`capillary=C` sets the step's capillary coefficient, `time.capillary`, default 0.25;
+//! `force=F` the surface force's interval in capillary limits, `time.force_interval`, default
+//! every step.)
 
 use meniscus::sph::ViscousForm;
 use meniscus::surface_tension::ForceDirection;
@@ -20,6 +22,10 @@ fn main() {
         .iter()
         .find_map(|a| a.strip_prefix("capillary="))
         .map(|c| c.parse().expect("capillary=C takes a number"));
+    let force_interval: Option<f64> = args
+        .iter()
+        .find_map(|a| a.strip_prefix("force="))
+        .map(|c| c.parse().expect("force=F takes a number"));
     let form = if args.iter().any(|a| a == "monaghan") {
         ViscousForm::Monaghan
     } else if args.iter().any(|a| a == "newtonian") {
@@ -37,6 +43,7 @@ fn main() {
             spec.shifting = false;
         }
         spec.capillary = capillary;
+        spec.force_interval = force_interval;
         let nu = OSC_VISCOSITY / OSC_DENSITY;
         let gamma = 2.0 * (n * (n - 1)) as f64 * nu / OSC_RADIUS.powi(2);
         match released_run(spec, n, 0.03) {

@@ -635,10 +635,44 @@ pub struct TimeSpec {
     /// Capillary-limit coefficient.
     #[serde(default = "default_capillary")]
     pub capillary: f64,
+    /// The surface force's re-evaluation interval in capillary limits, or `"step"`.
+    #[serde(default)]
+    pub force_interval: ForceInterval,
     /// A fixed step instead of the limits.
     pub fixed_dt: Option<f64>,
     /// Upper bound on the step (default: end / 100).
     pub max_dt: Option<f64>,
+}
+
+/// `time.force_interval`: `"step"` (the surface force evaluated every step, the default) or a
+/// number of capillary limits.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum ForceInterval {
+    /// Every step (the string `"step"`).
+    #[default]
+    Step,
+    /// Once every this many capillary limits `sqrt(rho h^3 / (2 pi sigma))`.
+    Capillary(f64),
+}
+
+impl<'de> Deserialize<'de> for ForceInterval {
+    fn deserialize<De: serde::Deserializer<'de>>(d: De) -> Result<Self, De::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Number(f64),
+            Word(String),
+        }
+        match Raw::deserialize(d).map_err(|_| {
+            serde::de::Error::custom("time.force_interval must be \"step\" or a number")
+        })? {
+            Raw::Number(c) => Ok(ForceInterval::Capillary(c)),
+            Raw::Word(w) if w == "step" => Ok(ForceInterval::Step),
+            Raw::Word(w) => Err(serde::de::Error::custom(format!(
+                "time.force_interval = \"{w}\": must be \"step\" or a number of capillary limits"
+            ))),
+        }
+    }
 }
 
 fn default_cfl() -> f64 {
@@ -1078,6 +1112,10 @@ impl CaseFile {
             cfl: in_range("time.cfl", t.cfl, 0.0, 1.0)?,
             viscous: in_range("time.viscous", t.viscous, 0.0, 1.0)?,
             capillary: in_range("time.capillary", t.capillary, 0.0, 2.0)?,
+            force_interval: match t.force_interval {
+                ForceInterval::Step => None,
+                ForceInterval::Capillary(c) => Some(in_range("time.force_interval", c, 0.0, 16.0)?),
+            },
             fixed,
             max,
         };
@@ -1381,6 +1419,8 @@ impl<const D: usize> Case<D> {
             walls: self.walls.clone(),
             time: 0.0,
             step_count: 0,
+            force_time: None,
+            force_evaluations: 0,
             workspace: Default::default(),
         };
         sim.update_density();

@@ -32,7 +32,7 @@ pub const FILE: &str = "checkpoint.bin";
 
 const MAGIC: &[u8] = b"meniscus checkpoint\n";
 /// Bumped whenever the layout or the meaning of a field changes.
-const FORMAT: u32 = 1;
+const FORMAT: u32 = 2;
 
 /// Where a run's outputs stood at a checkpoint.
 #[derive(Clone, Debug, PartialEq)]
@@ -73,6 +73,9 @@ struct Header {
     frame_count: usize,
     frames: Vec<(u64, String)>,
     diagnostics_bytes: u64,
+    /// The time of the surface force's last evaluation, as bits (none before the first step).
+    force_time: Option<u64>,
+    force_evaluations: usize,
 }
 
 /// What identifies a case for a resume: everything that shapes its physics. The end time, the
@@ -119,10 +122,12 @@ pub fn write<const D: usize>(
             .map(|(t, f)| (t.to_bits(), f.clone()))
             .collect(),
         diagnostics_bytes: run.diagnostics_bytes,
+        force_time: sim.force_time.map(f64::to_bits),
+        force_evaluations: sim.force_evaluations,
     };
     let json = serde_json::to_vec(&header).map_err(io::Error::other)?;
     let n = p.len();
-    let mut b = Vec::with_capacity(64 + json.len() + n * (8 * (6 * D + 4) + 5));
+    let mut b = Vec::with_capacity(64 + json.len() + n * (8 * (6 * D + 5) + 5));
     b.extend_from_slice(MAGIC);
     b.extend_from_slice(&(json.len() as u64).to_le_bytes());
     b.extend_from_slice(&json);
@@ -147,6 +152,7 @@ pub fn write<const D: usize>(
     scalars(&mut b, &p.curvature);
     vectors(&mut b, &p.normal);
     vectors(&mut b, &p.surface_accel);
+    scalars(&mut b, &p.surface_jump);
     for id in &p.id {
         b.extend_from_slice(&id.to_le_bytes());
     }
@@ -181,6 +187,10 @@ pub struct Checkpoint<const D: usize> {
     pub time: f64,
     /// Steps taken.
     pub step_count: usize,
+    /// When the surface force the particles carry was evaluated.
+    pub force_time: Option<f64>,
+    /// Evaluations of the surface force so far.
+    pub force_evaluations: usize,
     /// Where the outputs stood.
     pub run: RunState,
 }
@@ -195,6 +205,8 @@ impl<const D: usize> Checkpoint<D> {
         }
         sim.time = self.time;
         sim.step_count = self.step_count;
+        sim.force_time = self.force_time;
+        sim.force_evaluations = self.force_evaluations;
         sim.workspace = Default::default();
     }
 }
@@ -280,6 +292,7 @@ pub fn read<const D: usize>(path: &Path, case: &Case<D>) -> Result<Checkpoint<D>
     let curvature = r.scalars(n).ok_or_else(short)?;
     let normal = r.vectors::<D>(n).ok_or_else(short)?;
     let surface_accel = r.vectors::<D>(n).ok_or_else(short)?;
+    let surface_jump = r.scalars(n).ok_or_else(short)?;
     let id = r
         .take(4 * n)
         .ok_or_else(short)?
@@ -304,6 +317,7 @@ pub fn read<const D: usize>(path: &Path, case: &Case<D>) -> Result<Checkpoint<D>
             curvature,
             normal,
             surface_accel,
+            surface_jump,
             id,
             mass: f64::from_bits(h.mass),
             rho0: case.density,
@@ -311,6 +325,8 @@ pub fn read<const D: usize>(path: &Path, case: &Case<D>) -> Result<Checkpoint<D>
         wall_pressure,
         time: f64::from_bits(h.time),
         step_count: h.step,
+        force_time: h.force_time.map(f64::from_bits),
+        force_evaluations: h.force_evaluations,
         run: RunState {
             next_frame: f64::from_bits(h.next_frame),
             frame_count: h.frame_count,

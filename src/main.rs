@@ -273,8 +273,16 @@ fn run_case(path: &Path, out: Option<PathBuf>, resume: Option<PathBuf>, quiet: b
         }
     };
     if !quiet {
+        let forces = if summary.force_evaluations < summary.steps {
+            format!(
+                " (the surface force evaluated {} times)",
+                summary.force_evaluations
+            )
+        } else {
+            String::new()
+        };
         println!(
-            "done: {} steps to t = {:.4e} s in {:.1} s ({:.3e} s of wall time per simulated second); {} frames",
+            "done: {} steps{forces} to t = {:.4e} s in {:.1} s ({:.3e} s of wall time per simulated second); {} frames",
             summary.steps,
             summary.time,
             summary.wall_seconds,

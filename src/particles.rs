@@ -24,6 +24,10 @@ pub struct Particles<const D: usize> {
     pub normal: Vec<Vector<D>>,
     /// Surface-tension acceleration of the last step.
     pub surface_accel: Vec<Vector<D>>,
+    /// The pressure jump `chi sigma kappa` the surface force carries (zero outside the band),
+    /// kept with the acceleration so that a force reused over several steps
+    /// ([`crate::solver::TimeStepping::force_interval`]) keeps its surface pressure.
+    pub surface_jump: Vec<f64>,
     /// Permanent particle number, kept through reordering.
     pub id: Vec<u32>,
     /// Mass of every particle (all equal).
@@ -47,6 +51,7 @@ impl<const D: usize> Particles<D> {
             curvature: vec![0.0; n],
             normal: vec![Vector::<D>::zeros(); n],
             surface_accel: vec![Vector::<D>::zeros(); n],
+            surface_jump: vec![0.0; n],
             id: (0..n as u32).collect(),
             mass: rho0 * spacing.powi(D as i32),
             rho0,
@@ -82,6 +87,7 @@ impl<const D: usize> Particles<D> {
         permute(&mut self.curvature, order);
         permute(&mut self.normal, order);
         permute(&mut self.surface_accel, order);
+        permute(&mut self.surface_jump, order);
         permute(&mut self.id, order);
     }
 

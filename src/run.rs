@@ -37,6 +37,8 @@ pub struct RunOptions {
 pub struct RunSummary {
     /// Steps taken.
     pub steps: usize,
+    /// Evaluations of the surface force (fewer than the steps with `time.force_interval`).
+    pub force_evaluations: usize,
     /// Simulated time reached.
     pub time: f64,
     /// Wall-clock seconds.
@@ -420,6 +422,7 @@ pub fn run_simulation<const D: usize>(
     bar.finish_and_clear();
     Ok(RunSummary {
         steps: sim.step_count,
+        force_evaluations: sim.force_evaluations,
         time: sim.time,
         wall_seconds: start.elapsed().as_secs_f64(),
         frames: series.len(),

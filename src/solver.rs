@@ -29,6 +29,18 @@ pub struct TimeStepping {
     pub viscous: f64,
     /// `dt <= capillary sqrt(rho h^3 / (2 pi sigma))`.
     pub capillary: f64,
+    /// The surface force is evaluated again once its age would pass
+    /// `force_interval sqrt(rho h^3 / (2 pi sigma))`; the steps in between reuse it, each
+    /// particle keeping its acceleration and its pressure jump. `None`: every step.
+    ///
+    /// Where the viscous or advective limit sets a step below the capillary one, the force need
+    /// not follow the particles at that rate: on the square droplet (viscous step 1.63e-6 s,
+    /// `0.25` capillary limits 7.0e-6 s) the force evaluated every fourth step keeps the
+    /// kinetic energy within 0.32% of the force of every step, every sixteenth step within 0.73%
+    /// (`docs/method.md`). And what the step's size does to a released drop's damping is the
+    /// projection's, not the force's: at `capillary = 0.0625` with the force of `0.25` the
+    /// amplitude after half a period is that of the force evaluated every step to 0.3%.
+    pub force_interval: Option<f64>,
     /// A fixed step, overriding the limits.
     pub fixed: Option<f64>,
     /// An upper bound on the step.
@@ -89,6 +101,9 @@ pub struct StepInfo {
     pub n_free_surface: usize,
     /// Fluid particles inside a wall's solid after the step (particles that crossed a wall).
     pub in_walls: usize,
+    /// Whether the step evaluated the surface force (rather than reusing the last one,
+    /// [`TimeStepping::force_interval`]).
+    pub force_evaluated: bool,
 }
 
 /// Why a run stopped early.
@@ -130,6 +145,10 @@ pub struct Simulation<const D: usize> {
     pub time: f64,
     /// Steps taken.
     pub step_count: usize,
+    /// When the surface force the particles carry was evaluated (`None` before the first step).
+    pub force_time: Option<f64>,
+    /// Evaluations of the surface force so far.
+    pub force_evaluations: usize,
     /// Buffers kept between steps.
     pub workspace: Workspace<D>,
 }
@@ -236,11 +255,59 @@ impl<const D: usize> Simulation<D> {
         {
             dt = dt.min(ts.viscous * rho * h * h / self.params.viscosity);
         }
-        let sigma = self.surface_tension.sigma();
-        if sigma > 0.0 {
-            dt = dt.min(ts.capillary * (rho * h.powi(3) / (2.0 * PI * sigma)).sqrt());
+        if let Some(t_cap) = self.capillary_limit() {
+            dt = dt.min(ts.capillary * t_cap);
         }
         dt
+    }
+
+    /// [`Self::capillary_time`], `None` without surface tension.
+    fn capillary_limit(&self) -> Option<f64> {
+        (self.surface_tension.sigma() > 0.0).then(|| self.capillary_time())
+    }
+
+    /// Whether the step from `self.time` to `self.time + dt` reuses the surface force the
+    /// particles carry ([`TimeStepping::force_interval`]).
+    fn reuses_force(&self, dt: f64) -> bool {
+        let (Some(c), Some(t_cap), Some(t_force)) = (
+            self.params.time_stepping.force_interval,
+            self.capillary_limit(),
+            self.force_time,
+        ) else {
+            return false;
+        };
+        // The relative slack keeps a step that ends the interval exactly (the interval a
+        // whole number of steps) from refreshing one step early on rounding.
+        self.particles.surface_jump.len() == self.particles.len()
+            && self.time + dt - t_force <= c * t_cap * (1.0 + 1e-9)
+    }
+
+    /// The surface-tension model's force on the particles at `r^n` (with the walls' images, or
+    /// a periodic box's), from the step's neighbour list `nl`.
+    fn surface_force(
+        &mut self,
+        nl: &NeighborList<D>,
+        out: &mut SurfaceForce<D>,
+    ) -> Result<(), String> {
+        match &self.walls {
+            Some(walls) => wetting::surface_force_with_walls(
+                self.surface_tension.as_mut(),
+                &self.particles,
+                nl,
+                walls,
+                &self.kernel,
+                self.kernel.support(),
+                out,
+            ),
+            None => periodic_images::surface_force_periodic(
+                self.surface_tension.as_mut(),
+                &self.particles,
+                nl,
+                &self.domain,
+                periodic_images::MARGIN_SUPPORTS * self.kernel.support(),
+                out,
+            ),
+        }
     }
 
     /// The reference point `x0` of the hydrostatic pressure `p_h = rho g . (x - x0)`, when gravity
@@ -316,24 +383,17 @@ impl<const D: usize> Simulation<D> {
         if let Some(walls) = self.walls.as_mut() {
             wp.rebuild(&self.particles.pos, walls, &self.kernel, &self.domain);
         }
-        let force = match &self.walls {
-            Some(walls) => wetting::surface_force_with_walls(
-                self.surface_tension.as_mut(),
-                &self.particles,
-                &nl,
-                walls,
-                &self.kernel,
-                self.kernel.support(),
-                &mut buf.force,
-            ),
-            None => periodic_images::surface_force_periodic(
-                self.surface_tension.as_mut(),
-                &self.particles,
-                &nl,
-                &self.domain,
-                periodic_images::MARGIN_SUPPORTS * self.kernel.support(),
-                &mut buf.force,
-            ),
+        let force_evaluated = !self.reuses_force(dt);
+        let force = if !force_evaluated {
+            buf.force.accel.clone_from(&self.particles.surface_accel);
+            buf.force.curvature.clone_from(&self.particles.curvature);
+            buf.force.normal.clone_from(&self.particles.normal);
+            buf.force.jump.clone_from(&self.particles.surface_jump);
+            Ok(())
+        } else {
+            self.force_time = Some(self.time);
+            self.force_evaluations += 1;
+            self.surface_force(&nl, &mut buf.force)
         };
         force.map_err(|message| SimError::SurfaceTension {
             message,
@@ -752,6 +812,7 @@ impl<const D: usize> Simulation<D> {
         std::mem::swap(&mut particles.curvature, &mut buf.force.curvature);
         std::mem::swap(&mut particles.normal, &mut buf.force.normal);
         std::mem::swap(&mut particles.surface_accel, &mut buf.force.accel);
+        std::mem::swap(&mut particles.surface_jump, &mut buf.force.jump);
         let n_free_surface = free_surface.iter().filter(|&&f| f).count();
         if let Some(walls) = self.walls.as_mut() {
             std::mem::swap(&mut walls.pressure, &mut buf.wall_pressure);
@@ -782,6 +843,7 @@ impl<const D: usize> Simulation<D> {
             viscous,
             n_free_surface,
             in_walls,
+            force_evaluated,
         })
     }
 

@@ -38,6 +38,7 @@ fn untagged() -> BTreeMap<&'static str, Option<TableProbe>> {
         ("numerics.shifting", Some(shifting)),
         ("surface_tension.eta", None),
         ("surface_tension.chi", None),
+        ("time.force_interval", None),
     ])
 }
 

@@ -123,10 +123,17 @@ fn assert_same_outputs(a: &Path, b: &Path) {
 }
 
 /// A run to a frame time, then resumed to the end, equals the run to the end, bit for bit:
-/// a free drop with RBF surface tension, and a column at rest between walls.
+/// a free drop with RBF surface tension, the same with the force held over several steps
+/// (`time.force_interval`, so that the checkpoint falls inside an interval), and a column at
+/// rest between walls.
 #[test]
 fn a_resumed_run_equals_the_run_that_went_through() {
-    for (name, text, mid) in [("square", SQUARE, "6.0e-4"), ("tank", TANK, "0.04")] {
+    let held = SQUARE.replace("[time]\n", "[time]\nforce_interval = 0.7\n");
+    for (name, text, mid) in [
+        ("square", SQUARE, "6.0e-4"),
+        ("square-held", held.as_str(), "6.0e-4"),
+        ("tank", TANK, "0.04"),
+    ] {
         let (a, b) = (dir(&format!("{name}-a")), dir(&format!("{name}-b")));
         run_text(text, &a, false).unwrap();
         run_text(&with_end(text, mid), &b, false).unwrap();

@@ -60,6 +60,9 @@ pub struct OscillationSpec {
     /// The capillary coefficient of the step's limit (`time.capillary`; `None` for the default;
     /// no effect with `fixed_dt`).
     pub capillary: Option<f64>,
+    /// The surface force's interval in capillary limits (`time.force_interval`; `None`: every
+    /// step).
+    pub force_interval: Option<f64>,
     /// Particle shifting (see [`oscillation`]).
     pub shifting: bool,
     /// The discrete viscous term.
@@ -88,6 +91,7 @@ impl OscillationSpec {
             end: periods * damped_period(sigma, OSC_VISCOSITY, OSC_DENSITY, OSC_RADIUS),
             fixed_dt: None,
             capillary: None,
+            force_interval: None,
             shifting: true,
             viscous_form: ViscousForm::Morris,
             viscosity_solver: ViscositySolver::default(),
@@ -115,6 +119,7 @@ impl OscillationSpec {
             end: 2.0 * (OSC_DENSITY * OSC_RADIUS.powi(3) / sigma).sqrt(),
             fixed_dt: Some(c * t_cap),
             capillary: None,
+            force_interval: None,
             shifting: true,
             viscous_form: ViscousForm::Morris,
             viscosity_solver: ViscositySolver::default(),
@@ -141,7 +146,9 @@ impl OscillationSpec {
             (Some(dt), _) => format!("fixed_dt = {dt:e}\n"),
             (None, Some(c)) => format!("capillary = {c:e}\n"),
             (None, None) => String::new(),
-        };
+        } + &self
+            .force_interval
+            .map_or(String::new(), |c| format!("force_interval = {c:e}\n"));
         let text = format!(
             r#"
 dimension = 2
