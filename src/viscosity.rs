@@ -348,6 +348,52 @@ mod tests {
         (nl, v, dx)
     }
 
+    /// The largest eigenvalue of `-L` (`mu = rho = dx = h = 1`) on a lattice disc of R/dx 20, by
+    /// power iteration with the Rayleigh quotient: forward Euler on `L` is stable for
+    /// `dt <= 2 / lambda_max`.
+    fn largest_eigenvalue(form: ViscousForm) -> f64 {
+        let x = Shape::Circle {
+            center: Vector::<2>::zeros(),
+            radius: 20.0,
+        }
+        .lattice(1.0);
+        let nl = NeighborList::build(&x, &QuinticSpline::new(1.0, 2), &Domain::Free);
+        let op = ViscousOperator::new(form, 1.0, 1.0, 1.0, 0.01, 2);
+        // A rough start, so that the lattice's shortest modes are in it.
+        let mut v: Vec<Vector<2>> = (0..x.len())
+            .map(|i| {
+                Vector::<2>::new(
+                    ((i * 7919) % 1009) as f64 / 1009.0 - 0.5,
+                    ((i * 104_729) % 997) as f64 / 997.0 - 0.5,
+                )
+            })
+            .collect();
+        let (mut out, mut lambda) = (Vec::new(), 0.0);
+        for _ in 0..2000 {
+            op.apply(&nl, &v, &mut out);
+            let vv: f64 = v.iter().map(|a| a.norm_squared()).sum();
+            lambda = -out.iter().zip(&v).map(|(a, b)| a.dot(b)).sum::<f64>() / vv;
+            let norm = out.iter().map(|a| a.norm_squared()).sum::<f64>().sqrt();
+            v = out.iter().map(|a| a / norm).collect();
+        }
+        lambda
+    }
+
+    /// The explicit viscous limit `dt <= 0.125 rho h^2 / mu` (`time.viscous`) against forward
+    /// Euler's bound `2 / lambda_max` on a disc of R/dx 20 (quintic, h = dx): measured
+    /// `lambda_max h^2 / nu` = 3.80 for Morris's form (bound 0.526, four times the default
+    /// coefficient; the periodic lattice gives the same) and 10.36 for Monaghan's (bound 0.193,
+    /// 1.5 times). The Newtonian form (Morris's plus the explicit transposed part) measures 4.02,
+    /// bound 0.497.
+    #[test]
+    fn the_viscous_limit_is_within_forward_eulers_bound() {
+        let morris = 2.0 / largest_eigenvalue(ViscousForm::Morris);
+        let monaghan = 2.0 / largest_eigenvalue(ViscousForm::Monaghan);
+        eprintln!("forward-Euler bound dt nu / h^2: Morris {morris:.4}, Monaghan {monaghan:.4}");
+        assert!((0.50..0.55).contains(&morris), "Morris {morris}");
+        assert!((0.18..0.21).contains(&monaghan), "Monaghan {monaghan}");
+    }
+
     /// `L` is the explicit term, for both forms.
     #[test]
     fn the_operator_is_the_explicit_viscous_term() {

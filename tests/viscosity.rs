@@ -154,7 +154,9 @@ fn square_droplet_kinetic_energy_peak_matches_the_explicit_term() {
         let mut case = file.validate::<2>("square").unwrap();
         case.end_time = 1.0e-3;
         case.viscosity_solver = solver;
-        // The force of every step, so that the two runs differ by the viscous term alone.
+        // The default viscous coefficient and the force of every step, so that the two runs
+        // differ by the viscous term alone.
+        case.time_stepping.viscous = 0.125;
         case.time_stepping.force_interval = None;
         let (mut t, mut e) = (Vec::new(), Vec::new());
         let summary = run(&case, &quiet(&format!("square-{solver:?}")), |sim, _| {

@@ -20,7 +20,7 @@ import meniscus
 
 ROOT = Path(__file__).resolve().parents[2]
 
-# The square droplet cut to a few dozen steps (dt is about 2.2e-6 s at the start).
+# The square droplet cut to a few dozen steps (dt is about 3.3e-6 s at the start).
 SQUARE_END = 8.0e-5
 
 
