@@ -35,11 +35,12 @@ pub struct TimeStepping {
     ///
     /// Where the viscous or advective limit sets a step below the capillary one, the force need
     /// not follow the particles at that rate: on the square droplet (viscous step 1.63e-6 s,
-    /// `0.25` capillary limits 7.0e-6 s) the force evaluated every fourth step keeps the
-    /// kinetic energy within 0.32% of the force of every step, every sixteenth step within 0.73%
-    /// (`docs/method.md`). And what the step's size does to a released drop's damping is the
-    /// projection's, not the force's: at `capillary = 0.0625` with the force of `0.25` the
-    /// amplitude after half a period is that of the force evaluated every step to 0.3%.
+    /// `0.25` capillary limits 7.0e-6 s) the force held for `0.25` (every fourth step) keeps
+    /// the kinetic energy within 0.32% of the force of every step, held for `1` (every
+    /// seventeenth) within 1.02% (`docs/method.md`). And what the step's size does to a released
+    /// drop's damping is the projection's, not the force's: at `capillary = 0.0625` with the
+    /// force held for `0.25` the amplitude after half a period is that of the force evaluated
+    /// every step to 0.2%.
     pub force_interval: Option<f64>,
     /// A fixed step, overriding the limits.
     pub fixed: Option<f64>,
