@@ -381,6 +381,13 @@ impl Simulation {
         with_sim!(&self.lock(py).sim, s => s.step_count)
     }
 
+    /// Evaluations of the surface force so far: the steps taken, unless the case's
+    /// `time.force_interval` holds the force over several of them.
+    #[getter]
+    fn force_evaluations(&self, py: Python<'_>) -> usize {
+        with_sim!(&self.lock(py).sim, s => s.force_evaluations)
+    }
+
     /// The spatial dimension, 2 or 3.
     #[getter]
     fn dimension(&self, py: Python<'_>) -> usize {

@@ -183,6 +183,10 @@ def test_fields_shapes_and_dtypes():
     n = len(sim)
     assert n == 35 * 35
     assert sim.run(until=3e-6) >= 1 and sim.step_count >= 1 and sim.time >= 3e-6 * (1 - 1e-9)
+    # the bundled case holds its surface force over the viscous steps (time.force_interval)
+    assert sim.force_evaluations == 1
+    sim.run(until=3e-5)
+    assert 1 < sim.force_evaluations < sim.step_count
     for name, shape, dtype in [
         ("positions", (n, 2), np.float64),
         ("velocity", (n, 2), np.float64),
