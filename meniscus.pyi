@@ -77,6 +77,9 @@ class Simulation:
     @property
     def step_count(self) -> int: ...
     @property
+    def force_evaluations(self) -> int:
+        """Evaluations of the surface force so far (fewer than the steps with `time.force_interval`)."""
+    @property
     def dimension(self) -> int: ...
     @property
     def name(self) -> str: ...
