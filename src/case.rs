@@ -635,44 +635,13 @@ pub struct TimeSpec {
     /// Capillary-limit coefficient.
     #[serde(default = "default_capillary")]
     pub capillary: f64,
-    /// The surface force's re-evaluation interval in capillary limits, or `"step"`.
-    #[serde(default)]
-    pub force_interval: ForceInterval,
+    /// The surface force's re-evaluation interval in capillary limits, or `"step"` (every step,
+    /// the default).
+    pub force_interval: Option<NumberOr>,
     /// A fixed step instead of the limits.
     pub fixed_dt: Option<f64>,
     /// Upper bound on the step (default: end / 100).
     pub max_dt: Option<f64>,
-}
-
-/// `time.force_interval`: `"step"` (the surface force evaluated every step, the default) or a
-/// number of capillary limits.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub enum ForceInterval {
-    /// Every step (the string `"step"`).
-    #[default]
-    Step,
-    /// Once every this many capillary limits `sqrt(rho h^3 / (2 pi sigma))`.
-    Capillary(f64),
-}
-
-impl<'de> Deserialize<'de> for ForceInterval {
-    fn deserialize<De: serde::Deserializer<'de>>(d: De) -> Result<Self, De::Error> {
-        #[derive(Deserialize)]
-        #[serde(untagged)]
-        enum Raw {
-            Number(f64),
-            Word(String),
-        }
-        match Raw::deserialize(d).map_err(|_| {
-            serde::de::Error::custom("time.force_interval must be \"step\" or a number")
-        })? {
-            Raw::Number(c) => Ok(ForceInterval::Capillary(c)),
-            Raw::Word(w) if w == "step" => Ok(ForceInterval::Step),
-            Raw::Word(w) => Err(serde::de::Error::custom(format!(
-                "time.force_interval = \"{w}\": must be \"step\" or a number of capillary limits"
-            ))),
-        }
-    }
 }
 
 fn default_cfl() -> f64 {
@@ -1112,9 +1081,15 @@ impl CaseFile {
             cfl: in_range("time.cfl", t.cfl, 0.0, 1.0)?,
             viscous: in_range("time.viscous", t.viscous, 0.0, 1.0)?,
             capillary: in_range("time.capillary", t.capillary, 0.0, 2.0)?,
-            force_interval: match t.force_interval {
-                ForceInterval::Step => None,
-                ForceInterval::Capillary(c) => Some(in_range("time.force_interval", c, 0.0, 16.0)?),
+            force_interval: match &t.force_interval {
+                None => None,
+                Some(NumberOr::Word(w)) if w == "step" => None,
+                Some(NumberOr::Number(c)) => Some(in_range("time.force_interval", *c, 0.0, 16.0)?),
+                Some(other) => {
+                    return err(format!(
+                        "time.force_interval = {other:?}: must be \"step\" or a number of capillary limits in (0, 16]"
+                    ));
+                }
             },
             fixed,
             max,

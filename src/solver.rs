@@ -279,8 +279,7 @@ impl<const D: usize> Simulation<D> {
         };
         // The relative slack keeps a step that ends the interval exactly (the interval a
         // whole number of steps) from refreshing one step early on rounding.
-        self.particles.surface_jump.len() == self.particles.len()
-            && self.time + dt - t_force <= c * t_cap * (1.0 + 1e-9)
+        self.time + dt - t_force <= c * t_cap * (1.0 + 1e-9)
     }
 
     /// The surface-tension model's force on the particles at `r^n` (with the walls' images, or
@@ -386,10 +385,12 @@ impl<const D: usize> Simulation<D> {
         }
         let force_evaluated = !self.reuses_force(dt);
         let force = if !force_evaluated {
-            buf.force.accel.clone_from(&self.particles.surface_accel);
-            buf.force.curvature.clone_from(&self.particles.curvature);
-            buf.force.normal.clone_from(&self.particles.normal);
-            buf.force.jump.clone_from(&self.particles.surface_jump);
+            // The particles hand their force to the step; the swap at its end hands it back.
+            let p = &mut self.particles;
+            std::mem::swap(&mut buf.force.accel, &mut p.surface_accel);
+            std::mem::swap(&mut buf.force.curvature, &mut p.curvature);
+            std::mem::swap(&mut buf.force.normal, &mut p.normal);
+            std::mem::swap(&mut buf.force.jump, &mut p.surface_jump);
             Ok(())
         } else {
             self.force_time = Some(self.time);

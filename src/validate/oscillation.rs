@@ -142,13 +142,14 @@ impl OscillationSpec {
     /// The case.
     pub fn case(&self) -> Case<2> {
         let dx = self.spacing();
-        let fixed = match (self.fixed_dt, self.capillary) {
+        let mut fixed = match (self.fixed_dt, self.capillary) {
             (Some(dt), _) => format!("fixed_dt = {dt:e}\n"),
             (None, Some(c)) => format!("capillary = {c:e}\n"),
             (None, None) => String::new(),
-        } + &self
-            .force_interval
-            .map_or(String::new(), |c| format!("force_interval = {c:e}\n"));
+        };
+        if let Some(c) = self.force_interval {
+            fixed += &format!("force_interval = {c:e}\n");
+        }
         let text = format!(
             r#"
 dimension = 2
