@@ -2,7 +2,7 @@
 //! wavenumber, its perturbation's amplitude every ten steps and the fitted growth rate against
 //! Rayleigh's with Weber's viscous correction.
 //!
-//! `cargo run --release --example jet_growth -- MODEL KR R_OVER_DX END [no-shifting]`, e.g.
+//! `cargo run --release --example jet_growth -- MODEL KR R_OVER_DX END [EPS] [no-shifting]`, e.g.
 //! `cargo run --release --example jet_growth -- rbf 0.7 6 0.012`.
 
 use meniscus::validate::jet::{
@@ -12,8 +12,8 @@ use meniscus::validate::jet::{
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    if !(5..=6).contains(&args.len()) {
-        eprintln!("usage: jet_growth MODEL KR R_OVER_DX END [no-shifting]");
+    if !(5..=7).contains(&args.len()) {
+        eprintln!("usage: jet_growth MODEL KR R_OVER_DX END [EPS] [no-shifting]");
         std::process::exit(2);
     }
     let number = |k: usize| -> f64 {
@@ -26,9 +26,12 @@ fn main() {
         model: args[1].clone(),
         x: number(2),
         resolution: number(3),
-        eps: JET_EPS,
+        eps: match args.get(5) {
+            Some(a) if a != "no-shifting" => number(5),
+            _ => JET_EPS,
+        },
         end: number(4),
-        shifting: args.get(5).is_none_or(|a| a != "no-shifting"),
+        shifting: args.last().is_none_or(|a| a != "no-shifting"),
     };
     let x = spec.wavenumber() * spec.radius();
     let run = run_jet(&spec, 0.5);
