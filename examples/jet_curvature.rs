@@ -27,12 +27,25 @@ fn main() {
         eps: number(4),
         end: 1e-9,
         shifting: false,
+        direction: meniscus::surface_tension::ForceDirection::Fit,
     };
     let (k, r) = (spec.wavenumber(), spec.radius());
     let x = k * r;
     let mut case = spec.case();
     match args.get(5).map(String::as_str) {
-        None | Some("adaptive") => {}
+        None | Some("adaptive") => {
+            // JET_ADAPTIVE="tolerance max_radius min_radius": the hierarchy's scales (a probe).
+            if let Ok(v) = std::env::var("JET_ADAPTIVE") {
+                let v: Vec<f64> = v.split_whitespace().map(|x| x.parse().unwrap()).collect();
+                let a = meniscus::interface::AdaptiveParams {
+                    tolerance: v[0],
+                    max_radius: v[1],
+                    min_radius: v[2],
+                    ..Default::default()
+                };
+                case.reconstruction.solver = meniscus::interface::SolverKind::Adaptive(a);
+            }
+        }
         Some("global") => case.reconstruction.solver = meniscus::interface::SolverKind::Global,
         Some("local") => {
             case.reconstruction.solver = meniscus::interface::SolverKind::Local(Default::default())
@@ -70,6 +83,27 @@ fn main() {
             .filter(|&i| rec.in_band[i] && rec.c_rbf[i] < 0.9)
             .map(|i| rec.eval_points[i])
             .collect();
+        // The normals' axial components against the surface's `a k sin(kz)` (the fit's unit
+        // normal, the colour's unit direction, and the colour's gradient weighted as the force).
+        let mut sums = [[0.0f64; 2]; 3];
+        for i in (0..pos.len()).filter(|&i| rec.in_band[i]) {
+            let s = (k * pos[i][2]).sin();
+            let g = rec.grad_c_sph[i];
+            let gn = g.norm().max(1e-300);
+            for (m, v) in [rec.normal[i][2], -g[2] / gn, -g[2] * r]
+                .into_iter()
+                .enumerate()
+            {
+                sums[m][0] += s * v;
+                sums[m][1] += s * s;
+            }
+        }
+        let ak = jet_amplitude(&sim.particles, k, r) * r * k;
+        println!(
+            "axial normal's sin(kz) mode over a k: fit {:+.3}, colour direction {:+.3}",
+            sums[0][0] / sums[0][1] / ak,
+            sums[1][0] / sums[1][1] / ak,
+        );
         for (name, pts) in [("C_sph = C_I points", &level), ("C_rbf feet", &feet)] {
             let c = radial_mode(pts, k);
             println!(
@@ -100,6 +134,46 @@ fn main() {
     }
     let c = ata.lu().solve(&atb).expect("the fit is regular");
     let k1 = c[1].hypot(c[2]);
+    // The pressure and the axial acceleration inside, against potential flow from rest:
+    // `p = p0 + P I0(k rho) cos(kz) / I0(kR)`, `a_z = (k P / rho_f) I0(k rho) sin(kz) / I0(kR)`,
+    // fitted over the particles within R/2 of the axis (P the pressure's mode at the surface).
+    let dt = sim.time;
+    let centre = p.centroid();
+    let (i0_surface, _) = meniscus::validate::jet::bessel_i0_i1(x);
+    let mut pa = nalgebra::Matrix3::<f64>::zeros();
+    let (mut pb, mut ab) = (
+        nalgebra::Vector3::<f64>::zeros(),
+        nalgebra::Vector3::<f64>::zeros(),
+    );
+    for i in 0..p.len() {
+        let d = p.pos[i] - centre;
+        let rho = d[0].hypot(d[1]);
+        if rho > 0.5 * r {
+            continue;
+        }
+        let (i0, _) = meniscus::validate::jet::bessel_i0_i1(k * rho);
+        let g = i0 / i0_surface;
+        let z = p.pos[i][2];
+        let row = nalgebra::Vector3::new(1.0, g * (k * z).cos(), g * (k * z).sin());
+        pa += row * row.transpose();
+        pb += row * p.pressure[i];
+        ab += row * (p.vel[i][2] / dt);
+    }
+    let pc = pa.lu().solve(&pb).expect("the pressure fit is regular");
+    let ac = pa.lu().solve(&ab).expect("the acceleration fit is regular");
+    let sigma = meniscus::validate::jet::JET_SIGMA;
+    let rho_f = meniscus::validate::jet::JET_DENSITY;
+    println!(
+        "pressure inside: p0 = {:.3} Pa (sigma/R {:.3}), surface mode P = {:.4} Pa (cos {:+.3}, sin {:+.3} of sigma (eps/R)(1 - x^2)); axial acceleration's mode {:.4} of k P_analytic / rho (cos {:+.3}, sin {:+.3})",
+        pc[0],
+        sigma / r,
+        pc[1].hypot(pc[2]),
+        pc[1] / (sigma * eps / r * (1.0 - x * x)),
+        pc[2] / (sigma * eps / r * (1.0 - x * x)),
+        ac[1].hypot(ac[2]) / (k * sigma * eps / r * (1.0 - x * x) / rho_f),
+        ac[1] / (k * sigma * eps / r * (1.0 - x * x) / rho_f),
+        ac[2] / (k * sigma * eps / r * (1.0 - x * x) / rho_f),
+    );
     let analytic = eps / r * (x * x - 1.0).abs();
     println!(
         "{} k R = {x:.3}, R/dx = {}, particles' amplitude {eps:.4} R ({:.3} dx): {n} band particles, k0 R = {:.4}, k1 = {:.4} of (eps/R)(1 - x^2) = {:.3e} 1/m (cos {:+.3}, sin {:+.3} of it)",

@@ -141,6 +141,8 @@ enum StudyArg {
     /// A 3D cube relaxing to a sphere.
     #[value(name = "cube-3d")]
     Cube3d,
+    /// Rayleigh–Plateau: a periodic liquid column's growth rate.
+    Jet,
     All,
 }
 
@@ -455,12 +457,13 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
             StudyArg::Laplace3d => "laplace-3d",
             StudyArg::Oscillation3d => "oscillation-3d",
             StudyArg::Cube3d => "cube-3d",
+            StudyArg::Jet => "jet",
             StudyArg::All => "all",
         },
         if quick { " --quick" } else { "" }
     );
     type Study = fn(&validate::ValidateOptions) -> std::io::Result<validate::StudyOutput>;
-    let studies: [(StudyArg, &str, Study); 15] = [
+    let studies: [(StudyArg, &str, Study); 16] = [
         (StudyArg::Square, "square", validate::square),
         (StudyArg::Laplace, "laplace", validate::laplace),
         (StudyArg::Currents, "currents", validate::currents),
@@ -480,6 +483,7 @@ fn validate_cmd(study: StudyArg, out: &Path, quick: bool) -> Result<()> {
         ),
         (StudyArg::Cube3d, "cube-3d", validate::cube_3d),
         (StudyArg::Sessile3d, "sessile-3d", validate::sessile_3d),
+        (StudyArg::Jet, "jet", validate::jet::jet),
     ];
     for (kind, name, f) in studies {
         if study != StudyArg::All && study != kind {

@@ -3,13 +3,19 @@
 //! against Rayleigh's relation is the 3D test of the force on an interface with both signs of
 //! curvature (the column's `1/R` around it, the perturbation's along it).
 //!
-//! The runs and their measures; not yet a `validate` study: at R/dx 6 the rbf column's
-//! perturbation grows smoothly from the lattice's 0.027 R but stalls near 0.07 R, and Morris's is
-//! swamped by its spurious currents (`examples/jet_growth.rs`).
+//! `meniscus validate jet` ([`jet`]): the growth rate at `k R` = 0.5, 0.7 and 0.9 and the
+//! frequency of the stable column at 1.2, with the rbf force along the fit's normal, along the
+//! colour's gradient, and Morris's (`examples/jet_growth.rs` runs one column and prints its
+//! modes).
 
+use super::report::pct;
+use super::{Row, StudyOutput, ValidateOptions};
 use crate::Vector;
 use crate::case::{self, Case};
 use crate::particles::Particles;
+use crate::plot::{self, Series};
+use crate::surface_tension::ForceDirection;
+use std::fmt::Write as _;
 
 use std::time::Instant;
 
@@ -61,6 +67,15 @@ pub fn viscous_growth_rate(x: f64, sigma: f64, mu: f64, rho: f64, radius: f64) -
     0.5 * (-b + (b * b + 4.0 * w2).sqrt())
 }
 
+/// The angular frequency of a stable column (`x > 1`) with viscosity: the imaginary part of the
+/// roots of `omega^2 + 3 nu k^2 omega = omega_R^2` ([`viscous_growth_rate`]'s relation), 0 when
+/// the column is unstable or overdamped.
+pub fn viscous_frequency(x: f64, sigma: f64, mu: f64, rho: f64, radius: f64) -> f64 {
+    let w2 = rayleigh_omega2(x, sigma, rho, radius);
+    let b = 3.0 * mu / rho * (x / radius).powi(2);
+    (-w2 - 0.25 * b * b).max(0.0).sqrt()
+}
+
 /// One jet: a column of `R = resolution dx` along z in a periodic box one wavelength long,
 /// `2 pi R / x` rounded to whole spacings.
 #[derive(Clone, Debug)]
@@ -74,6 +89,8 @@ pub struct JetSpec {
     pub end: f64,
     /// Particle shifting.
     pub shifting: bool,
+    /// Which way the `rbf` force points.
+    pub direction: ForceDirection,
 }
 
 impl JetSpec {
@@ -130,9 +147,11 @@ vtk = false
             end = self.end,
             shifting = self.shifting,
         );
-        case::parse(&text)
+        let mut case = case::parse(&text)
             .and_then(|c| c.validate::<3>("jet"))
-            .expect("the jet cases are valid")
+            .expect("the jet cases are valid");
+        case.force_direction = self.direction;
+        case
     }
 }
 
@@ -140,6 +159,13 @@ vtk = false
 /// particles, `rho` the distance from the column's axis, which is `a / R` for a column
 /// `r = R + a cos(k z)` to first order.
 pub fn jet_amplitude(p: &Particles<3>, k: f64, radius: f64) -> f64 {
+    let (re, im) = jet_phasor(p, k, radius);
+    re.hypot(im)
+}
+
+/// `mean(rho^2 e^{i k z}) / R^2` of [`jet_amplitude`] as `(re, im)`: its real part is the signed
+/// amplitude of the `cos(k z)` the column is released with.
+pub fn jet_phasor(p: &Particles<3>, k: f64, radius: f64) -> (f64, f64) {
     let c = p.centroid();
     let (mut re, mut im) = (0.0, 0.0);
     for x in &p.pos {
@@ -148,8 +174,85 @@ pub fn jet_amplitude(p: &Particles<3>, k: f64, radius: f64) -> f64 {
         re += r2 * (k * x[2]).cos();
         im += r2 * (k * x[2]).sin();
     }
-    let n = p.len().max(1) as f64;
-    (re / n).hypot(im / n) / (radius * radius)
+    let n = p.len().max(1) as f64 * radius * radius;
+    (re / n, im / n)
+}
+
+/// A mode `c cos(k z) + s sin(k z)` fitted by least squares, with the fit's constant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Mode {
+    pub mean: f64,
+    pub cos: f64,
+    pub sin: f64,
+}
+
+impl Mode {
+    /// Fits `y = mean + g (cos cos(kz) + sin sin(kz))` over `(z, g, y)`; `None` when singular.
+    fn fit(samples: impl Iterator<Item = (f64, f64, f64)>, k: f64) -> Option<Self> {
+        let mut ata = nalgebra::Matrix3::<f64>::zeros();
+        let mut atb = nalgebra::Vector3::<f64>::zeros();
+        for (z, g, y) in samples {
+            let row = nalgebra::Vector3::new(1.0, g * (k * z).cos(), g * (k * z).sin());
+            ata += row * row.transpose();
+            atb += row * y;
+        }
+        let c = ata.lu().solve(&atb)?;
+        Some(Self {
+            mean: c[0],
+            cos: c[1],
+            sin: c[2],
+        })
+    }
+
+    /// The mode's amplitude.
+    pub fn amplitude(&self) -> f64 {
+        self.cos.hypot(self.sin)
+    }
+}
+
+/// The column's modes at wavenumber `k`, each against its linear theory (potential flow in the
+/// column, Rayleigh): the model's curvature over the band particles, whose mode is
+/// `(a/R^2)(1 - x^2)` (minus: largest at the neck); the pressure inside (within `R/2` of the
+/// axis), `P I0(k rho) / I0(k R)` with `P = -sigma (a/R^2) (1 - x^2)` the surface's mode; the
+/// axial velocity inside, `-(da/dt) I0(k rho) / I1(k R)` times `sin(kz)` where `a cos(kz)` is
+/// the surface. The pressure's and velocity's modes are returned at the surface
+/// (`I0(k rho) / I0(k R)` and `I0(k rho) / I1(k R)` factored out).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct JetModes {
+    pub curvature: Mode,
+    pub pressure: Mode,
+    pub axial_velocity: Mode,
+}
+
+/// [`JetModes`] of the particles (a column along z, `radius` its unperturbed radius).
+pub fn jet_modes(p: &Particles<3>, k: f64, radius: f64) -> Option<JetModes> {
+    let c = p.centroid();
+    let x = k * radius;
+    let (i0_surface, i1_surface) = bessel_i0_i1(x);
+    let axial = |i: usize| {
+        let d: Vector<3> = p.pos[i] - c;
+        let rho = d[0].hypot(d[1]);
+        (rho <= 0.5 * radius).then(|| bessel_i0_i1(k * rho).0)
+    };
+    let curvature = Mode::fit(
+        (0..p.len())
+            .filter(|&i| p.curvature[i] != 0.0 && p.curvature[i].is_finite())
+            .map(|i| (p.pos[i][2], 1.0, p.curvature[i])),
+        k,
+    )?;
+    let pressure = Mode::fit(
+        (0..p.len()).filter_map(|i| axial(i).map(|g| (p.pos[i][2], g / i0_surface, p.pressure[i]))),
+        k,
+    )?;
+    let axial_velocity = Mode::fit(
+        (0..p.len()).filter_map(|i| axial(i).map(|g| (p.pos[i][2], g / i1_surface, p.vel[i][2]))),
+        k,
+    )?;
+    Some(JetModes {
+        curvature,
+        pressure,
+        axial_velocity,
+    })
 }
 
 /// The growth rate `omega` of `a(t) = a0 cosh(omega t)` (a column released from rest) fitted to
@@ -186,6 +289,8 @@ pub fn fit_cosh_growth(t: &[f64], a: &[f64]) -> Option<f64> {
 pub struct JetRun {
     pub time: Vec<f64>,
     pub amplitude: Vec<f64>,
+    /// The signed amplitude ([`jet_phasor`]'s real part).
+    pub signed: Vec<f64>,
     /// Fitted over the samples below [`JET_FIT_LIMIT`]; NaN without enough of them.
     pub rate: f64,
     pub error: Option<String>,
@@ -201,9 +306,11 @@ pub fn run_jet(spec: &JetSpec, stop: f64) -> JetRun {
     let mut out = JetRun::default();
     let start = Instant::now();
     loop {
-        let a = jet_amplitude(&sim.particles, k, r);
+        let (re, im) = jet_phasor(&sim.particles, k, r);
+        let a = re.hypot(im);
         out.time.push(sim.time);
         out.amplitude.push(a);
+        out.signed.push(re);
         if a > stop || sim.time >= spec.end {
             break;
         }
@@ -223,6 +330,206 @@ pub fn run_jet(spec: &JetSpec, stop: f64) -> JetRun {
         .unzip();
     out.rate = fit_cosh_growth(&t, &a).unwrap_or(f64::NAN);
     out
+}
+
+/// The time of the first sign change of `x` after its start, linearly interpolated.
+pub fn first_zero(t: &[f64], x: &[f64]) -> Option<f64> {
+    let first = *x.first()?;
+    (1..t.len().min(x.len())).find_map(|i| {
+        (x[i].signum() != first.signum())
+            .then(|| t[i - 1] + (t[i] - t[i - 1]) * x[i - 1] / (x[i - 1] - x[i]))
+    })
+}
+
+/// `k R` of the study's unstable columns.
+pub const JET_UNSTABLE: [f64; 3] = [0.5, 0.7, 0.9];
+/// `k R` of the study's stable column.
+pub const JET_STABLE: f64 = 1.2;
+/// `R / dx` of the study.
+pub const JET_RESOLUTION: f64 = 6.0;
+
+/// The study: each unstable `k R` of [`JET_UNSTABLE`] (0.7 only with `--quick`) grown from rest
+/// to [`JET_FIT_LIMIT`] and its growth rate fitted, and the stable column of [`JET_STABLE`]
+/// through its first zero (a quarter period), with the rbf force along the fit's normal, along
+/// the colour's gradient, and Morris's.
+pub fn jet(opts: &ValidateOptions) -> std::io::Result<StudyOutput> {
+    let mut out = StudyOutput::default();
+    let unstable: &[f64] = if opts.quick { &[0.7] } else { &JET_UNSTABLE };
+    let resolution = JET_RESOLUTION;
+    let radius = resolution * JET_SPACING;
+    let _ = writeln!(
+        out.report,
+        "## Rayleigh–Plateau (3D)\n\nA periodic column of R = {radius:e} m (R/dx = {resolution}), rho = {JET_DENSITY}, mu = {JET_VISCOSITY}, sigma = {JET_SIGMA} (Ohnesorge number {:.3}), one wavelength long, released from rest as `r = R (1 + {JET_EPS} cos kz)`. Unstable columns: `a0 cosh(omega t)` fitted to the amplitude (`|mean(rho^2 e^(ikz))| / R^2`) below {JET_FIT_LIMIT} R, against Rayleigh's rate with Weber's viscous correction. The stable column: its signed amplitude's first zero, a quarter period, against the viscous relation's frequency.\n\n| k R | model | amplitude at release / R | largest amplitude / R | growth rate or frequency (1/s) | theory (1/s) | error | steps | run time (s) | stopped |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        JET_VISCOSITY / (JET_DENSITY * JET_SIGMA * radius).sqrt()
+    );
+    let mut rate_series: Vec<Series> = Vec::new();
+    let mut trace_series: Vec<Series> = Vec::new();
+    let time_scale = (JET_DENSITY * radius.powi(3) / JET_SIGMA).sqrt();
+    for (label, model, direction) in super::AT_REST {
+        let mut rates = Vec::new();
+        let runs: Vec<(f64, bool)> = unstable
+            .iter()
+            .map(|&x| (x, false))
+            .chain([(JET_STABLE, true)])
+            .collect();
+        for (x_asked, stable) in runs {
+            let probe = JetSpec {
+                model: model.into(),
+                x: x_asked,
+                resolution,
+                eps: JET_EPS,
+                end: 0.0,
+                shifting: true,
+                direction,
+            };
+            let x = probe.wavenumber() * radius;
+            let (theory, end) = if stable {
+                let w = viscous_frequency(x, JET_SIGMA, JET_VISCOSITY, JET_DENSITY, radius);
+                (w, 1.6 * 0.5 * std::f64::consts::PI / w)
+            } else {
+                let w = viscous_growth_rate(x, JET_SIGMA, JET_VISCOSITY, JET_DENSITY, radius);
+                // Long enough for the lattice's amplitude (about half of eps at R/dx 6) to
+                // reach the fit's limit at 0.8 times the theory's rate.
+                let grow = (2.0 * JET_FIT_LIMIT / JET_EPS).acosh() / (0.8 * w);
+                (w, grow.min(40.0 * time_scale))
+            };
+            let spec = JetSpec { end, ..probe };
+            let run = run_jet(&spec, if stable { f64::INFINITY } else { JET_FIT_LIMIT });
+            let simulated = if stable {
+                first_zero(&run.time, &run.signed)
+                    .map_or(f64::NAN, |t0| 0.5 * std::f64::consts::PI / t0)
+            } else {
+                run.rate
+            };
+            let error = simulated / theory - 1.0;
+            let stopped = match &run.error {
+                Some(e) => format!("blew up: {e}"),
+                None if !stable && run.amplitude.last().is_some_and(|a| *a < JET_FIT_LIMIT) => {
+                    format!("end, a = {:.3} R", run.amplitude.last().unwrap_or(&0.0))
+                }
+                None if stable && !simulated.is_finite() => "end, no zero crossing".into(),
+                None => "".into(),
+            };
+            let _ = writeln!(
+                out.report,
+                "| {x:.3} | {label} | {:.4} | {:.4} | {} | {theory:.2} | {} | {} | {:.0} | {stopped} |",
+                run.amplitude.first().copied().unwrap_or(f64::NAN),
+                run.amplitude.iter().copied().fold(f64::NAN, f64::max),
+                if simulated.is_finite() {
+                    format!("{simulated:.2}")
+                } else {
+                    "-".into()
+                },
+                if simulated.is_finite() {
+                    format!("{:+.1}%", 100.0 * error)
+                } else {
+                    "-".into()
+                },
+                run.steps,
+                run.wall_seconds
+            );
+            eprintln!(
+                "  jet {label} k R = {x:.3}: {simulated:.2} 1/s against {theory:.2} ({}), {} steps in {:.0} s",
+                pct(error),
+                run.steps,
+                run.wall_seconds
+            );
+            out.cost.add(
+                run.steps,
+                run.time.last().copied().unwrap_or(0.0),
+                run.wall_seconds,
+            );
+            out.rows.push(Row {
+                study: "jet".into(),
+                model: label.into(),
+                case: format!("kR_{x:.3}"),
+                resolution,
+                quantity: if stable {
+                    "frequency".into()
+                } else {
+                    "growth_rate".into()
+                },
+                simulated,
+                analytic: theory,
+            });
+            if !stable {
+                rates.push((x, simulated * time_scale));
+            }
+            if (x_asked - 0.7).abs() < 1e-9 {
+                let a0 = run.amplitude.first().copied().unwrap_or(f64::NAN);
+                trace_series.push(Series {
+                    name: label.into(),
+                    points: run
+                        .time
+                        .iter()
+                        .zip(&run.amplitude)
+                        .map(|(t, a)| (*t, *a))
+                        .collect(),
+                    markers: false,
+                });
+                if label == "rbf" {
+                    let t_end = run.time.last().copied().unwrap_or(0.0);
+                    trace_series.push(Series {
+                        name: "a0 cosh(omega t), theory".into(),
+                        points: (0..=50)
+                            .map(|i| {
+                                let t = t_end * i as f64 / 50.0;
+                                (t, a0 * (theory * t).cosh())
+                            })
+                            .collect(),
+                        markers: false,
+                    });
+                }
+            }
+        }
+        rate_series.push(Series {
+            name: label.into(),
+            points: rates,
+            markers: true,
+        });
+    }
+    rate_series.push(Series {
+        name: "Rayleigh with Weber's viscous correction".into(),
+        points: (1..100)
+            .map(|i| {
+                let x = i as f64 / 100.0;
+                let w = viscous_growth_rate(x, JET_SIGMA, JET_VISCOSITY, JET_DENSITY, radius);
+                (x, w * time_scale)
+            })
+            .collect(),
+        markers: false,
+    });
+    for (series, name, title, x_label, y_label) in [
+        (
+            &rate_series,
+            "jet_growth_rates.png",
+            "Rayleigh-Plateau: growth rate",
+            "k R",
+            "omega sqrt(rho R^3 / sigma)",
+        ),
+        (
+            &trace_series,
+            "jet_amplitude.png",
+            "Rayleigh-Plateau: amplitude at k R = 0.7",
+            "t (s)",
+            "a / R",
+        ),
+    ] {
+        let fig = opts.out_dir.join(name);
+        plot::lines(
+            &fig,
+            title,
+            x_label,
+            y_label,
+            series,
+            false,
+            name == "jet_amplitude.png",
+        )
+        .map_err(std::io::Error::other)?;
+        out.figures.push(fig);
+    }
+    out.report.push('\n');
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -253,5 +560,23 @@ mod tests {
         let a: Vec<f64> = t.iter().map(|t| 0.05 * (80.0 * t).cosh()).collect();
         let w = fit_cosh_growth(&t, &a).unwrap();
         assert!((w / 80.0 - 1.0).abs() < 1e-6, "{w}");
+    }
+
+    /// The quarter period of a sampled cosine, and a stable column's frequency from the
+    /// viscous relation (its inviscid limit is Rayleigh's `sqrt(-omega^2)`).
+    #[test]
+    fn the_first_zero_and_the_stable_frequency() {
+        let t: Vec<f64> = (0..100).map(|i| i as f64 * 1e-3).collect();
+        let x: Vec<f64> = t.iter().map(|t| 0.1 * (30.0 * t).cos()).collect();
+        let t0 = first_zero(&t, &x).unwrap();
+        assert!(
+            (t0 - 0.5 * std::f64::consts::PI / 30.0).abs() < 1e-4,
+            "{t0}"
+        );
+        assert_eq!(first_zero(&t[..3], &x[..3]), None);
+        let w = viscous_frequency(1.2, 1.0, 0.0, 1.0, 1.0);
+        assert!((w * w + rayleigh_omega2(1.2, 1.0, 1.0, 1.0)).abs() < 1e-12);
+        assert!(viscous_frequency(1.2, 1.0, 0.5, 1.0, 1.0) < w);
+        assert_eq!(viscous_frequency(0.7, 1.0, 0.0, 1.0, 1.0), 0.0);
     }
 }
