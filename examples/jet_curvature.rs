@@ -6,7 +6,7 @@
 //! `cargo run --release --example jet_curvature -- MODEL KR R_OVER_DX EPS [SOLVER [ETA]]`, e.g.
 //! `cargo run --release --example jet_curvature -- rbf 0.7 8 0.05`.
 
-use meniscus::validate::jet::{JetSpec, jet_amplitude};
+use meniscus::validate::jet::{JetSpec, Mode, jet_amplitude, jet_modes};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -118,61 +118,39 @@ fn main() {
     // One step of 1e-11 s: its force is evaluated at the initial positions.
     sim.step().expect("one step runs");
     let p = &sim.particles;
-    // Least squares of kappa = k0 + k1 cos(kz) + k2 sin(kz) over the particles with a curvature.
-    let mut ata = nalgebra::Matrix3::<f64>::zeros();
-    let mut atb = nalgebra::Vector3::<f64>::zeros();
-    let mut n = 0;
-    for (i, kappa) in p.curvature.iter().enumerate() {
-        if *kappa == 0.0 || !kappa.is_finite() {
-            continue;
-        }
-        let z = p.pos[i][2];
-        let row = nalgebra::Vector3::new(1.0, (k * z).cos(), (k * z).sin());
-        ata += row * row.transpose();
-        atb += row * *kappa;
-        n += 1;
-    }
-    let c = ata.lu().solve(&atb).expect("the fit is regular");
-    let k1 = c[1].hypot(c[2]);
+    let n = p
+        .curvature
+        .iter()
+        .filter(|k| **k != 0.0 && k.is_finite())
+        .count();
+    let modes = jet_modes(p, k, r).expect("the fits are regular");
+    let kappa = modes.curvature;
     // The pressure and the axial acceleration inside, against potential flow from rest:
-    // `p = p0 + P I0(k rho) cos(kz) / I0(kR)`, `a_z = (k P / rho_f) I0(k rho) sin(kz) / I0(kR)`,
-    // fitted over the particles within R/2 of the axis (P the pressure's mode at the surface).
-    let dt = sim.time;
-    let centre = p.centroid();
-    let (i0_surface, _) = meniscus::validate::jet::bessel_i0_i1(x);
-    let mut pa = nalgebra::Matrix3::<f64>::zeros();
-    let (mut pb, mut ab) = (
-        nalgebra::Vector3::<f64>::zeros(),
-        nalgebra::Vector3::<f64>::zeros(),
+    // `p = p0 + P I0(k rho) cos(kz) / I0(kR)`, `a_z = (k P / rho_f) I0(k rho) sin(kz) / I0(kR)`
+    // (P the pressure's mode at the surface). After one step from rest the velocity is the
+    // acceleration times the step; its mode comes with `I1(kR)` factored out, rescaled here to
+    // `I0(kR)`.
+    let (i0, i1) = meniscus::validate::jet::bessel_i0_i1(x);
+    let pressure = modes.pressure;
+    let accel = |c: f64| c * i0 / i1 / sim.time;
+    let (ac_cos, ac_sin) = (
+        accel(modes.axial_velocity.cos),
+        accel(modes.axial_velocity.sin),
     );
-    for i in 0..p.len() {
-        let d = p.pos[i] - centre;
-        let rho = d[0].hypot(d[1]);
-        if rho > 0.5 * r {
-            continue;
-        }
-        let (i0, _) = meniscus::validate::jet::bessel_i0_i1(k * rho);
-        let g = i0 / i0_surface;
-        let z = p.pos[i][2];
-        let row = nalgebra::Vector3::new(1.0, g * (k * z).cos(), g * (k * z).sin());
-        pa += row * row.transpose();
-        pb += row * p.pressure[i];
-        ab += row * (p.vel[i][2] / dt);
-    }
-    let pc = pa.lu().solve(&pb).expect("the pressure fit is regular");
-    let ac = pa.lu().solve(&ab).expect("the acceleration fit is regular");
     let sigma = meniscus::validate::jet::JET_SIGMA;
     let rho_f = meniscus::validate::jet::JET_DENSITY;
+    let p_analytic = sigma * eps / r * (1.0 - x * x);
+    let a_analytic = k * p_analytic / rho_f;
     println!(
         "pressure inside: p0 = {:.3} Pa (sigma/R {:.3}), surface mode P = {:.4} Pa (cos {:+.3}, sin {:+.3} of sigma (eps/R)(1 - x^2)); axial acceleration's mode {:.4} of k P_analytic / rho (cos {:+.3}, sin {:+.3})",
-        pc[0],
+        pressure.mean,
         sigma / r,
-        pc[1].hypot(pc[2]),
-        pc[1] / (sigma * eps / r * (1.0 - x * x)),
-        pc[2] / (sigma * eps / r * (1.0 - x * x)),
-        ac[1].hypot(ac[2]) / (k * sigma * eps / r * (1.0 - x * x) / rho_f),
-        ac[1] / (k * sigma * eps / r * (1.0 - x * x) / rho_f),
-        ac[2] / (k * sigma * eps / r * (1.0 - x * x) / rho_f),
+        pressure.amplitude(),
+        pressure.cos / p_analytic,
+        pressure.sin / p_analytic,
+        ac_cos.hypot(ac_sin) / a_analytic,
+        ac_cos / a_analytic,
+        ac_sin / a_analytic,
     );
     let analytic = eps / r * (x * x - 1.0).abs();
     println!(
@@ -180,11 +158,11 @@ fn main() {
         spec.model,
         spec.resolution,
         eps * spec.resolution,
-        c[0] * r,
-        k1 / analytic,
+        kappa.mean * r,
+        kappa.amplitude() / analytic,
         analytic,
-        c[1] / analytic,
-        c[2] / analytic,
+        kappa.cos / analytic,
+        kappa.sin / analytic,
     );
 }
 
@@ -196,14 +174,8 @@ fn radial_mode(pts: &[meniscus::Vector<3>], k: f64) -> (f64, f64) {
         pts.iter().map(|p| p[0]).sum::<f64>() / n,
         pts.iter().map(|p| p[1]).sum::<f64>() / n,
     );
-    let mut ata = nalgebra::Matrix3::<f64>::zeros();
-    let mut atb = nalgebra::Vector3::<f64>::zeros();
-    for p in pts {
-        let r = (p[0] - cx).hypot(p[1] - cy);
-        let row = nalgebra::Vector3::new(1.0, (k * p[2]).cos(), (k * p[2]).sin());
-        ata += row * row.transpose();
-        atb += row * r;
-    }
-    let c = ata.lu().solve(&atb).unwrap_or_default();
-    (c[0], c[1].hypot(c[2]))
+    let samples = pts
+        .iter()
+        .map(|p| (p[2], 1.0, (p[0] - cx).hypot(p[1] - cy)));
+    Mode::fit(samples, k).map_or((0.0, 0.0), |m| (m.mean, m.amplitude()))
 }

@@ -67,7 +67,7 @@ fn main() {
                     );
                     // v_z's sin(kz) mode in radial bins against the potential flow's.
                     let c = sim.particles.centroid();
-                    let mut bins = [(0.0f64, 0.0f64, 0.0f64); 6];
+                    let mut bins = [(0.0f64, 0.0f64); 6];
                     for (xp, v) in sim.particles.pos.iter().zip(&sim.particles.vel) {
                         let rho = (xp[0] - c[0]).hypot(xp[1] - c[1]);
                         let b = ((rho / r) / 0.25) as usize;
@@ -75,13 +75,12 @@ fn main() {
                             let s = (k * xp[2]).sin();
                             bins[b].0 += s * v[2];
                             bins[b].1 += s * s;
-                            bins[b].2 += rho;
                         }
                     }
                     let (_, i1) = meniscus::validate::jet::bessel_i0_i1(x);
                     let profile: Vec<String> = bins
                         .iter()
-                        .map(|(sv, ss, _)| format!("{:+.2e}", sv / ss.max(1e-300)))
+                        .map(|(sv, ss)| format!("{:+.2e}", sv / ss.max(1e-300)))
                         .collect();
                     let potential: Vec<String> = bins
                         .iter()

@@ -188,7 +188,7 @@ pub struct Mode {
 
 impl Mode {
     /// Fits `y = mean + g (cos cos(kz) + sin sin(kz))` over `(z, g, y)`; `None` when singular.
-    fn fit(samples: impl Iterator<Item = (f64, f64, f64)>, k: f64) -> Option<Self> {
+    pub fn fit(samples: impl Iterator<Item = (f64, f64, f64)>, k: f64) -> Option<Self> {
         let mut ata = nalgebra::Matrix3::<f64>::zeros();
         let mut atb = nalgebra::Vector3::<f64>::zeros();
         for (z, g, y) in samples {
